@@ -1,0 +1,1 @@
+"""Stoch 2 analysis: bags, metrics, evaluation and the study."""

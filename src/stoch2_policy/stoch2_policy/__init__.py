@@ -1,0 +1,1 @@
+"""Stoch 2 bound: kinematics, the controller contract, gaits and learning."""

@@ -1,0 +1,61 @@
+"""The 5-D bound action and its mapping to the 10 joint targets: the one implementation.
+
+Physical action: (r_front, alpha_front, r_back, alpha_back, beta) -- a polar foot
+target [m, rad] shared by the two legs of each pair, and the spine angle beta [rad]
+with beta_back = -beta_front. Policies work in the normalised box [-1, 1]^5.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from stoch2_policy.kinematics import ik_polar
+from stoch2_sim import robot as R
+
+ACTION_DIM = 5
+ACTION_NAMES = ("r_front_m", "alpha_front_rad", "r_back_m", "alpha_back_rad", "beta_rad")
+
+_LOW = np.array([R.FOOT_R_RANGE_M[0], R.FOOT_ALPHA_RANGE_RAD[0]] * 2 + [-R.SPINE_LIMIT_RAD])
+_HIGH = np.array([R.FOOT_R_RANGE_M[1], R.FOOT_ALPHA_RANGE_RAD[1]] * 2 + [R.SPINE_LIMIT_RAD])
+ACTION_LOW, ACTION_HIGH = _LOW, _HIGH
+
+
+class JointTargets(NamedTuple):
+    """Joint position targets in robot.MOTOR_JOINTS order and the legs whose IK clamped."""
+
+    position: np.ndarray
+    clamped: np.ndarray  # bool per leg in robot.LEGS
+
+
+def to_physical(normalised: np.ndarray) -> np.ndarray:
+    """[-1, 1]^5 -> physical action (values outside the box are clipped first)."""
+    a = np.clip(np.asarray(normalised, dtype=float), -1.0, 1.0)
+    return _LOW + 0.5 * (a + 1.0) * (_HIGH - _LOW)
+
+
+def to_normalised(physical: np.ndarray) -> np.ndarray:
+    """Physical action -> [-1, 1]^5 (the inverse of to_physical inside the box)."""
+    return 2.0 * (np.asarray(physical, dtype=float) - _LOW) / (_HIGH - _LOW) - 1.0
+
+
+def joint_targets(physical: np.ndarray, spine_mode: str = "active") -> JointTargets:
+    """Physical 5-D action -> 10 joint position targets through the five-bar IK."""
+    action = np.asarray(physical, dtype=float)
+    if action.shape != (ACTION_DIM,):
+        raise ValueError(f"action: expected {ACTION_DIM} values, got shape {action.shape}")
+    if not np.all(np.isfinite(action)):
+        raise ValueError(f"action: values must be finite, got {action.tolist()}")
+    r = np.array([action[0], action[0], action[2], action[2]])
+    alpha = np.array([action[1], action[1], action[3], action[3]])
+    legs = ik_polar(r, alpha)
+    q = np.zeros(R.NUM_MOTORS)
+    for k, leg in enumerate(R.LEGS):
+        q[R.HIP_INDEX[leg]] = legs.hip[k]
+        q[R.KNEE_INDEX[leg]] = legs.knee[k]
+    beta = float(np.clip(action[4], -R.SPINE_LIMIT_RAD, R.SPINE_LIMIT_RAD))
+    if spine_mode == "rigid":
+        beta = 0.0
+    q[R.SPINE_INDEX[0]], q[R.SPINE_INDEX[1]] = beta, -beta
+    return JointTargets(q, legs.clamped)

@@ -1,0 +1,68 @@
+"""Controllers in the 5-D action space, behind one interface the env, node and CLI share.
+
+A controller maps (observation, time) to a physical action; `command` then turns the
+action into joint targets through the one action -> IK implementation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+
+from stoch2_policy.action import JointTargets, joint_targets
+from stoch2_policy.gait import BoundGait
+
+RELEASED_POLICIES = {"spine": "spine_v2.pt", "rigid": "rigid_v2.pt"}
+"""Names of the released policies in stoch2_policy/policies/."""
+
+
+class Controller(Protocol):
+    """What every controller offers."""
+
+    name: str
+
+    def reset(self) -> None:
+        """Forget any internal state before an episode."""
+
+    def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
+        """Physical 5-D action for this control step."""
+
+
+@dataclass
+class ScriptedBound:
+    """The open-loop scripted bound (ignores the observation)."""
+
+    gait: BoundGait = field(default_factory=BoundGait)
+    name: str = "scripted"
+
+    def reset(self) -> None:
+        """Nothing to reset: the gait is a function of time."""
+
+    def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
+        """The gait's action at `time_s`."""
+        return self.gait.action(time_s)
+
+
+def command(controller: Controller, observation: np.ndarray, time_s: float,
+            spine_mode: str) -> JointTargets:
+    """One control step: controller action -> joint targets."""
+    return joint_targets(controller.act(observation, time_s), spine_mode)
+
+
+def policy_path(name: str) -> Path:
+    """File of a released policy name, or `name` itself taken as a path."""
+    if name in RELEASED_POLICIES:
+        return Path(__file__).resolve().parent / "policies" / RELEASED_POLICIES[name]
+    return Path(name)
+
+
+def make_controller(name: str) -> Controller:
+    """'scripted', a released policy name ('spine', 'rigid') or a policy file path."""
+    if name == "scripted":
+        return ScriptedBound()
+    from stoch2_policy.policy_file import load_policy  # torch only when needed
+
+    return load_policy(policy_path(name))

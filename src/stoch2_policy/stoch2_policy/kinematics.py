@@ -1,0 +1,126 @@
+"""Five-bar leg kinematics (numpy only): polar foot targets <-> hip and knee motor angles.
+
+All functions broadcast over any leading shape (legs, batches). Positions are in the
+leg's sagittal frame at the hip motor H: x forward, y up. Polar targets are (r, alpha)
+with r the distance from H and alpha measured from straight down, positive forward.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from stoch2_sim.geometry import circle_intersection, unit
+from stoch2_sim.robot import (
+    FOOT_ALPHA_RANGE_RAD,
+    FOOT_R_RANGE_M,
+    HIP_LIMIT_RAD,
+    KNEE_LIMIT_RAD,
+    LEG,
+    zero_pose,
+)
+
+_ZERO = zero_pose()
+
+
+class LegAngles(NamedTuple):
+    """Motor angles [rad] and whether the target had to be clamped to the workspace."""
+
+    hip: np.ndarray
+    knee: np.ndarray
+    clamped: np.ndarray
+
+
+def _angle(v: np.ndarray) -> np.ndarray:
+    return np.arctan2(v[..., 1], v[..., 0])
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _inner_angle(a: float, b: np.ndarray, c: float) -> np.ndarray:
+    """Angle between sides a and b of a triangle whose third side is c (law of cosines)."""
+    return np.arccos(np.clip((a**2 + b**2 - c**2) / (2.0 * a * b), -1.0, 1.0))
+
+
+def polar_to_xy(r: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """Polar foot target -> sagittal (x, y); shape (..., 2)."""
+    r = np.asarray(r, dtype=float)
+    alpha = np.asarray(alpha, dtype=float)
+    return np.stack([r * np.sin(alpha), -r * np.cos(alpha)], axis=-1)
+
+
+def xy_to_polar(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sagittal (x, y) -> polar (r, alpha)."""
+    xy = np.asarray(xy, dtype=float)
+    return np.linalg.norm(xy, axis=-1), np.arctan2(xy[..., 0], -xy[..., 1])
+
+
+def clamp_polar(r: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Clamp polar targets into the workspace box; returns (r, alpha, clamped)."""
+    r = np.asarray(r, dtype=float)
+    alpha = np.asarray(alpha, dtype=float)
+    if not (np.all(np.isfinite(r)) and np.all(np.isfinite(alpha))):
+        raise ValueError("foot target (r, alpha) must be finite")
+    r_c = np.clip(r, *FOOT_R_RANGE_M)
+    a_c = np.clip(alpha, *FOOT_ALPHA_RANGE_RAD)
+    return r_c, a_c, (r_c != r) | (a_c != alpha)
+
+
+def closure_point(foot_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hip chain for a foot point: (upper-hip direction, lower-hip joint J, closure point C)."""
+    d = np.linalg.norm(foot_xy, axis=-1)
+    theta_u = _angle(foot_xy) - _inner_angle(LEG.l1, d, LEG.l2)  # knee-back branch
+    joint = LEG.l1 * unit(theta_u)
+    theta_2 = _angle(foot_xy - joint)
+    return theta_u, joint, joint + LEG.l2a * unit(theta_2 - LEG.alpha1)
+
+
+def ik_xy(foot_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sagittal foot point -> (hip, knee) motor angles, unclamped."""
+    foot_xy = np.asarray(foot_xy, dtype=float)
+    theta_u, _, c = closure_point(foot_xy)
+    to_c = c - LEG.knee_position
+    theta_k = _angle(to_c) + _inner_angle(LEG.l4, np.linalg.norm(to_c, axis=-1), LEG.l3)
+    return _wrap(theta_u - LEG.hip_zero), _wrap(theta_k - LEG.knee_zero)
+
+
+def ik_polar(r: np.ndarray, alpha: np.ndarray) -> LegAngles:
+    """Polar foot target -> motor angles, clamped to the workspace and motor limits."""
+    r_c, a_c, clamped = clamp_polar(r, alpha)
+    hip, knee = ik_xy(polar_to_xy(r_c, a_c))
+    hip_c = np.clip(hip, -HIP_LIMIT_RAD, HIP_LIMIT_RAD)
+    knee_c = np.clip(knee, -KNEE_LIMIT_RAD, KNEE_LIMIT_RAD)
+    return LegAngles(hip_c, knee_c, clamped | (hip_c != hip) | (knee_c != knee))
+
+
+def fk_links(hip: np.ndarray, knee: np.ndarray) -> dict[str, np.ndarray]:
+    """Motor angles -> every joint point of the leg (J, Kj, C, foot) and link directions."""
+    hip = np.asarray(hip, dtype=float)
+    knee = np.asarray(knee, dtype=float)
+    theta_u = hip + LEG.hip_zero
+    theta_k = knee + LEG.knee_zero
+    joint = LEG.l1 * unit(theta_u)
+    knee_joint = LEG.knee_position + LEG.l4 * unit(theta_k)
+    c = circle_intersection(joint, LEG.l2a, knee_joint, LEG.l3)
+    theta_2 = _angle(c - joint) + LEG.alpha1
+    return {
+        "J": joint, "Kj": knee_joint, "C": c, "foot": joint + LEG.l2 * unit(theta_2),
+        "theta_upper_hip": theta_u, "theta_upper_knee": theta_k,
+        "theta_lower_hip": theta_2, "theta_lower_knee": _angle(c - knee_joint),
+    }
+
+
+def fk_xy(hip: np.ndarray, knee: np.ndarray) -> np.ndarray:
+    """Motor angles -> sagittal foot point."""
+    return fk_links(hip, knee)["foot"]
+
+
+def passive_angles(hip: np.ndarray, knee: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """URDF angles of the passive lower-hip and lower-knee joints that close the loop."""
+    links = fk_links(hip, knee)
+    lower_hip = _wrap(links["theta_lower_hip"] - _ZERO["lower_hip"] - np.asarray(hip))
+    lower_knee = _wrap(links["theta_lower_knee"] - _ZERO["lower_knee"] - np.asarray(knee))
+    return lower_hip, lower_knee

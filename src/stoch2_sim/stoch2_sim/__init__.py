@@ -1,0 +1,1 @@
+"""Stoch 2 robot: description, simulator and driver node."""

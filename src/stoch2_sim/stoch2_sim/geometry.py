@@ -1,0 +1,37 @@
+"""Small planar geometry helpers shared by the description and the kinematics (numpy only)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def unit(angle: np.ndarray | float) -> np.ndarray:
+    """Unit vector(s) at `angle` [rad], counter-clockwise from +x; shape (..., 2)."""
+    angle = np.asarray(angle, dtype=float)
+    return np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+
+
+def circle_intersection(c0: np.ndarray, r0: float, c1: np.ndarray, r1: float) -> np.ndarray:
+    """Intersection of two circles on the clockwise side of c0 -> c1; shape (..., 2).
+
+    Where the circles do not meet, the point closest to both is returned (the
+    discriminant is clipped at zero), so callers never see NaN.
+    """
+    c0 = np.asarray(c0, dtype=float)
+    c1 = np.asarray(c1, dtype=float)
+    d_vec = c1 - c0
+    d = np.maximum(np.linalg.norm(d_vec, axis=-1), 1e-12)
+    along = (r0**2 - r1**2 + d**2) / (2.0 * d)
+    across = np.sqrt(np.clip(r0**2 - along**2, 0.0, None))
+    ex = d_vec / d[..., None]
+    ey = np.stack([ex[..., 1], -ex[..., 0]], axis=-1)  # ex turned clockwise
+    return c0 + along[..., None] * ex + across[..., None] * ey
+
+
+def quat_to_rpy(quat_xyzw: np.ndarray) -> np.ndarray:
+    """Quaternion(s) (x, y, z, w) -> roll, pitch, yaw [rad]; shape (..., 3)."""
+    x, y, z, w = np.moveaxis(np.asarray(quat_xyzw, dtype=float), -1, 0)
+    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=-1)

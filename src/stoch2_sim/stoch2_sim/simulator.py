@@ -1,0 +1,288 @@
+"""Joint-level Stoch 2 simulator core: what the robot's motor drivers expose, in PyBullet.
+
+Each control step takes position targets (and optional velocity targets) for the 10
+actuated joints, runs a PD loop with a torque limit at every physics substep, and
+returns measured joint positions, velocities, the torques actually applied, the IMU,
+ground-truth base pose and twist, and foot contacts. No rclpy here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+from stoch2_sim import robot as R
+from stoch2_sim.description import closure_pivots, urdf_path
+
+SpineMode = Literal["active", "rigid"]
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Settings of the simulator; the defaults are the measured choice (docs/robot.md)."""
+
+    physics_dt_s: float = 0.002  # [s] physics step
+    control_dt_s: float = 0.01  # [s] control period (100 Hz)
+    solver_iterations: int = 40  # constraint solver iterations per physics step
+    erp: float = 0.8  # global error reduction parameter (tightens the loop closures)
+    kp: float = 40.0  # [N m/rad] leg motor PD stiffness
+    kd: float = 0.3  # [N m s/rad] leg motor PD damping
+    spine_kp: float = 100.0  # [N m/rad] spine motor PD stiffness
+    spine_kd: float = 0.3  # [N m s/rad] spine motor PD damping
+    torque_limit_nm: float = R.TORQUE_LIMIT_NM  # [N m] per motor
+    friction: float = 0.6  # foot-ground friction coefficient
+    spine_mode: SpineMode = "active"  # "rigid" locks both spine joints at 0
+    seed: int = 0  # seeds the start-pose noise and any randomisation
+    start_height_m: float = 0.27  # [m] spine-link height at reset
+    start_noise_rad: float = 0.0  # [rad] uniform noise on the start pitch (0: exact)
+    closure_max_force_n: float = 200.0  # [N] loop-closure constraint strength
+    gui: bool = False  # open PyBullet's window (only when no client is injected)
+    urdf: str = ""  # URDF path; empty: the installed / source-tree urdf/stoch2.urdf
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        return max(1, round(self.control_dt_s / self.physics_dt_s))
+
+    @property
+    def control_hz(self) -> float:
+        """Control rate [Hz]."""
+        return 1.0 / self.control_dt_s
+
+
+@dataclass(frozen=True)
+class SimState:
+    """One control step's measurements; joint arrays follow robot.MOTOR_JOINTS."""
+
+    time_s: float
+    position: np.ndarray  # [rad]
+    velocity: np.ndarray  # [rad/s]
+    effort: np.ndarray  # [N m] applied in the last physics substep
+    imu_orientation: np.ndarray  # (x, y, z, w), spine link in the world
+    imu_angular_velocity: np.ndarray  # [rad/s] body frame
+    imu_linear_acceleration: np.ndarray  # [m/s^2] body frame, proper (reads +g up at rest)
+    base_position: np.ndarray  # [m] world
+    base_linear_velocity: np.ndarray  # [m/s] body frame
+    base_angular_velocity: np.ndarray  # [rad/s] body frame
+    foot_contacts: np.ndarray  # bool per leg in robot.LEGS
+    energy_j: float  # sum |tau * omega| dt over the last control period, all motors
+    positive_work_j: float  # sum max(tau * omega, 0) dt over the last control period
+    clamped: int = 0  # targets clamped to the joint limits in this step
+    extra: dict = field(default_factory=dict)
+
+
+def validate_targets(name: str, values, length: int = R.NUM_MOTORS) -> np.ndarray:
+    """Return `values` as a float array or raise ValueError naming the field."""
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (length,):
+        raise ValueError(f"{name}: expected {length} values, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: values must be finite, got {arr.tolist()}")
+    return arr
+
+
+class Simulator:
+    """PyBullet Stoch 2 with closed five-bar legs and a PD motor loop at physics rate."""
+
+    def __init__(self, config: SimConfig = SimConfig(), client=None):
+        self.config = config
+        self._owns_client = client is None
+        if client is None:
+            mode = pybullet.GUI if config.gui else pybullet.DIRECT
+            client = bullet_client.BulletClient(connection_mode=mode)
+        self.p = client
+        self.clamp_count = 0
+        self._rng = np.random.default_rng(config.seed)
+        self._load()
+        self.reset()
+
+    # --- set-up -------------------------------------------------------------------
+    def _load(self) -> None:
+        path = Path(self.config.urdf) if self.config.urdf else urdf_path()
+        if not path.is_file():
+            raise FileNotFoundError(f"robot URDF not found: {path}")
+        p = self.p
+        p.resetSimulation()
+        p.setGravity(0, 0, -R.GRAVITY_MPS2)
+        p.setPhysicsEngineParameter(fixedTimeStep=self.config.physics_dt_s,
+                                    numSolverIterations=self.config.solver_iterations,
+                                    erp=self.config.erp, contactERP=self.config.erp,
+                                    deterministicOverlappingPairs=1)
+        self.plane = p.createMultiBody(0, p.createCollisionShape(p.GEOM_PLANE))
+        try:
+            self.body = p.loadURDF(str(path), [0, 0, self.config.start_height_m],
+                                   flags=p.URDF_USE_INERTIA_FROM_FILE)
+        except pybullet.error as exc:
+            raise ValueError(f"cannot load robot URDF {path}: {exc}") from exc
+        self.joint_index = {p.getJointInfo(self.body, i)[1].decode(): i
+                            for i in range(p.getNumJoints(self.body))}
+        missing = [n for n in R.MOTOR_JOINTS if n not in self.joint_index]
+        if missing:
+            raise ValueError(f"URDF {path} lacks joints {missing}")
+        self.motor_ids = [self.joint_index[n] for n in R.MOTOR_JOINTS]
+        self.foot_ids = [self.joint_index[f"{leg}_foot_joint"] for leg in R.LEGS]
+        self._foot_slot = {link: k for k, link in enumerate(self.foot_ids)}
+        self._spine_ids = [self.joint_index[n] for n in R.SPINE_JOINTS]
+        self._pd_slots = (list(range(R.NUM_MOTORS)) if self.config.spine_mode == "active"
+                          else [i for i in range(R.NUM_MOTORS) if i not in R.SPINE_INDEX])
+        self._pd_ids = [self.motor_ids[i] for i in self._pd_slots]
+        self._add_closures()
+        self._hip_in_abduction = {
+            leg: np.array(p.getJointInfo(self.body, self.joint_index[f"{leg}_hip_joint"])[14])
+            for leg in R.LEGS}
+        for link in self.foot_ids:
+            p.changeDynamics(self.body, link, lateralFriction=self.config.friction)
+        p.changeDynamics(self.plane, -1, lateralFriction=1.0)
+        cfg = self.config
+        gains = np.where([n in R.SPINE_JOINTS for n in R.MOTOR_JOINTS], 1.0, 0.0)
+        self._kp = (cfg.spine_kp * gains + cfg.kp * (1 - gains))[self._pd_slots]
+        self._kd = (cfg.spine_kd * gains + cfg.kd * (1 - gains))[self._pd_slots]
+
+    def _add_closures(self) -> None:
+        p = self.p
+        pivots = closure_pivots()
+        self._closure_links = []
+        for leg in R.LEGS:
+            hip = self.joint_index[f"{leg}_lower_hip_joint"]
+            knee = self.joint_index[f"{leg}_lower_knee_joint"]
+            com_hip = np.array(p.getDynamicsInfo(self.body, hip)[3])
+            com_knee = np.array(p.getDynamicsInfo(self.body, knee)[3])
+            cid = p.createConstraint(self.body, hip, self.body, knee, p.JOINT_POINT2POINT,
+                                     [0, 0, 0], pivots["lower_hip"] - com_hip,
+                                     pivots["lower_knee"] - com_knee)
+            p.changeConstraint(cid, maxForce=self.config.closure_max_force_n)
+            self._closure_links.append((hip, knee))
+
+    def reset(self) -> SimState:
+        """Put the robot at its zero pose (legs closed) above the ground, at rest."""
+        p = self.p
+        pitch = self._rng.uniform(-1, 1) * self.config.start_noise_rad
+        quat = p.getQuaternionFromEuler([0, pitch, 0])
+        p.resetBasePositionAndOrientation(self.body, [0, 0, self.config.start_height_m], quat)
+        p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
+        for j in range(p.getNumJoints(self.body)):
+            p.resetJointState(self.body, j, 0.0, 0.0)
+        all_ids = list(range(p.getNumJoints(self.body)))
+        p.setJointMotorControlArray(self.body, all_ids, p.VELOCITY_CONTROL,
+                                    forces=[0.0] * len(all_ids))
+        if self.config.spine_mode == "rigid":
+            p.setJointMotorControlArray(self.body, self._spine_ids, p.POSITION_CONTROL,
+                                        targetPositions=[0.0, 0.0], forces=[200.0, 200.0])
+        self.time_s = 0.0
+        self._effort = np.zeros(R.NUM_MOTORS)
+        self._prev_lin_vel = np.zeros(3)
+        self._hold = np.zeros(R.NUM_MOTORS)
+        self.state = self._measure(0.0, 0.0, 0)
+        return self.state
+
+    # --- the control step ---------------------------------------------------------
+    def step(self, position_targets, velocity_targets=None) -> SimState:
+        """Advance one control period towards the targets; returns the new state."""
+        q_target = validate_targets("position_targets", position_targets)
+        dq_target = (np.zeros(R.NUM_MOTORS) if velocity_targets is None
+                     else validate_targets("velocity_targets", velocity_targets))
+        clipped = np.clip(q_target, R.MOTOR_LOWER_RAD, R.MOTOR_UPPER_RAD)
+        n_clamped = int(np.count_nonzero(clipped != q_target))
+        self.clamp_count += n_clamped
+        q_t = clipped[self._pd_slots]
+        dq_t = dq_target[self._pd_slots]
+        p, body, ids, torque_ctrl = self.p, self.body, self._pd_ids, self.p.TORQUE_CONTROL
+        kp, kd, limit, dt = self._kp, self._kd, self.config.torque_limit_nm, self.config.physics_dt_s
+        energy = work = 0.0
+        tau = np.zeros(len(ids))
+        for _ in range(self.config.substeps):
+            js = p.getJointStates(body, ids)
+            q = np.array([s[0] for s in js])
+            dq = np.array([s[1] for s in js])
+            tau = np.clip(kp * (q_t - q) + kd * (dq_t - dq), -limit, limit)
+            p.setJointMotorControlArray(body, ids, torque_ctrl, forces=tau)
+            p.stepSimulation()
+            power = tau * dq
+            energy += float(np.abs(power).sum()) * dt
+            work += float(np.clip(power, 0.0, None).sum()) * dt
+        self._effort[self._pd_slots] = tau
+        self.time_s += self.config.control_dt_s
+        self.state = self._measure(energy, work, n_clamped)
+        return self.state
+
+    def _measure(self, energy: float, work: float, n_clamped: int) -> SimState:
+        p = self.p
+        js = p.getJointStates(self.body, self.motor_ids)
+        position = np.array([s[0] for s in js])
+        velocity = np.array([s[1] for s in js])
+        effort = self._effort.copy()
+        if self.config.spine_mode == "rigid":
+            effort[list(R.SPINE_INDEX)] = [js[i][3] for i in R.SPINE_INDEX]
+        pos, quat = p.getBasePositionAndOrientation(self.body)
+        lin, ang = p.getBaseVelocity(self.body)
+        rot = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        lin, ang = np.array(lin), np.array(ang)
+        accel_world = (lin - self._prev_lin_vel) / self.config.control_dt_s
+        accel_world[2] += R.GRAVITY_MPS2
+        self._prev_lin_vel = lin
+        contacts = np.zeros(len(R.LEGS), dtype=bool)
+        for c in p.getContactPoints(self.body, self.plane):
+            slot = self._foot_slot.get(c[3])
+            if slot is not None:
+                contacts[slot] = True
+        return SimState(
+            time_s=self.time_s, position=position, velocity=velocity, effort=effort,
+            imu_orientation=np.array(quat), imu_angular_velocity=rot.T @ ang,
+            imu_linear_acceleration=rot.T @ accel_world, base_position=np.array(pos),
+            base_linear_velocity=rot.T @ lin, base_angular_velocity=rot.T @ ang,
+            foot_contacts=contacts, energy_j=energy, positive_work_j=work, clamped=n_clamped)
+
+    # --- inspection ---------------------------------------------------------------
+    def closure_gaps_m(self) -> np.ndarray:
+        """Distance between the two closure points of each leg [m], in robot.LEGS order."""
+        pivots = closure_pivots()
+        gaps = []
+        for hip, knee in self._closure_links:
+            a = self._link_point(hip, pivots["lower_hip"])
+            b = self._link_point(knee, pivots["lower_knee"])
+            gaps.append(float(np.linalg.norm(a - b)))
+        return np.array(gaps)
+
+    def _link_point(self, link: int, local: np.ndarray) -> np.ndarray:
+        state = self.p.getLinkState(self.body, link, computeForwardKinematics=True)
+        rot = np.array(self.p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        return np.array(state[4]) + rot @ local
+
+    def foot_positions_world(self) -> np.ndarray:
+        """World position of each foot centre, shape (4, 3)."""
+        return np.array([self.p.getLinkState(self.body, f, computeForwardKinematics=True)[4]
+                         for f in self.foot_ids])
+
+    def feet_in_hip_frames(self) -> np.ndarray:
+        """Each foot centre in its leg's sagittal frame at the hip motor (x fwd, y up), (4, 2)."""
+        out = []
+        for leg, foot in zip(R.LEGS, self.foot_ids):
+            hip = self.p.getLinkState(self.body, self.joint_index[f"{leg}_abduction_joint"],
+                                      computeForwardKinematics=True)
+            rot = np.array(self.p.getMatrixFromQuaternion(hip[5])).reshape(3, 3)
+            hip_pos = np.array(hip[4]) + rot @ self._hip_in_abduction[leg]
+            foot_pos = self.p.getLinkState(self.body, foot, computeForwardKinematics=True)[4]
+            local = rot.T @ (np.array(foot_pos) - hip_pos)
+            out.append([local[0], local[2]])
+        return np.array(out)
+
+    def total_mass_kg(self) -> float:
+        """Sum of all link masses as loaded."""
+        p = self.p
+        return sum(p.getDynamicsInfo(self.body, i)[0] for i in range(-1, p.getNumJoints(self.body)))
+
+    def close(self) -> None:
+        """Disconnect the client if this simulator created it (idempotent)."""
+        if self._owns_client and self.p is not None:
+            self.p.disconnect()
+        self.p = None
+
+
+def with_overrides(config: SimConfig, **changes) -> SimConfig:
+    """A copy of `config` with some fields changed (the caller's config is never mutated)."""
+    return replace(config, **changes)
