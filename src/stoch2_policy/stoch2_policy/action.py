@@ -59,3 +59,17 @@ def joint_targets(physical: np.ndarray, spine_mode: str = "active") -> JointTarg
         beta = 0.0
     q[R.SPINE_INDEX[0]], q[R.SPINE_INDEX[1]] = beta, -beta
     return JointTargets(q, legs.clamped)
+
+
+def compose(policy_output: np.ndarray, prior_physical: np.ndarray | None,
+            residual_scale: float) -> np.ndarray:
+    """Policy output in [-1, 1]^5 (+ an optional prior action) -> physical action.
+
+    Without a prior the output is the normalised action itself (the study's setting);
+    with one, the output is a residual of at most `residual_scale` on the prior's
+    normalised action (a trajectory-generator prior, as in PMTG).
+    """
+    out = np.asarray(policy_output, dtype=float)
+    if prior_physical is None:
+        return to_physical(out)
+    return to_physical(to_normalised(prior_physical) + residual_scale * out)

@@ -8,6 +8,9 @@ ground-truth base pose and twist, and foot contacts. No rclpy here.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Literal
@@ -86,6 +89,20 @@ def validate_targets(name: str, values, length: int = R.NUM_MOTORS) -> np.ndarra
     return arr
 
 
+@contextlib.contextmanager
+def _c_stdout_to_stderr():
+    """Send what PyBullet's C code prints to stdout to stderr (keeps --json output clean)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 class Simulator:
     """PyBullet Stoch 2 with closed five-bar legs and a PD motor loop at physics rate."""
 
@@ -94,7 +111,8 @@ class Simulator:
         self._owns_client = client is None
         if client is None:
             mode = pybullet.GUI if config.gui else pybullet.DIRECT
-            client = bullet_client.BulletClient(connection_mode=mode)
+            with _c_stdout_to_stderr():
+                client = bullet_client.BulletClient(connection_mode=mode)
         self.p = client
         self.clamp_count = 0
         self._rng = np.random.default_rng(config.seed)
@@ -115,8 +133,9 @@ class Simulator:
                                     deterministicOverlappingPairs=1)
         self.plane = p.createMultiBody(0, p.createCollisionShape(p.GEOM_PLANE))
         try:
-            self.body = p.loadURDF(str(path), [0, 0, self.config.start_height_m],
-                                   flags=p.URDF_USE_INERTIA_FROM_FILE)
+            with _c_stdout_to_stderr():
+                self.body = p.loadURDF(str(path), [0, 0, self.config.start_height_m],
+                                       flags=p.URDF_USE_INERTIA_FROM_FILE)
         except pybullet.error as exc:
             raise ValueError(f"cannot load robot URDF {path}: {exc}") from exc
         self.joint_index = {p.getJointInfo(self.body, i)[1].decode(): i
@@ -158,9 +177,11 @@ class Simulator:
             p.changeConstraint(cid, maxForce=self.config.closure_max_force_n)
             self._closure_links.append((hip, knee))
 
-    def reset(self) -> SimState:
+    def reset(self, seed: int | None = None) -> SimState:
         """Put the robot at its zero pose (legs closed) above the ground, at rest."""
         p = self.p
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
         pitch = self._rng.uniform(-1, 1) * self.config.start_noise_rad
         quat = p.getQuaternionFromEuler([0, pitch, 0])
         p.resetBasePositionAndOrientation(self.body, [0, 0, self.config.start_height_m], quat)

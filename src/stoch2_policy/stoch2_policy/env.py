@@ -1,0 +1,106 @@
+"""Stoch2Bound-v0: the simulator core with the shared observation and action code.
+
+Reward (the study's): r = w_vel * exp(-(v - v_des)^2 / (2 sigma^2)) - w_E * dE, i.e.
+w_vel * N(v_des, sigma^2) * sigma * sqrt(2 pi), with dE = sum |tau * omega| dt over the
+10 motors during the control step (summed at physics rate by the simulator).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from stoch2_policy import action as A
+from stoch2_policy import observation as O
+from stoch2_policy.gait import BoundGait
+from stoch2_sim import robot as R
+from stoch2_sim.simulator import SimConfig, Simulator
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Settings of the training environment."""
+
+    v_des: float = 2.0  # [m/s] target forward speed
+    sigma: float = 1.0  # [m/s] width of the speed reward (the study does not give it)
+    w_vel: float = 1.0  # weight of the speed term
+    w_energy: float = 0.02  # [1/J] weight of the energy term
+    episode_steps: int = 1000  # control steps per episode (10 s at 100 Hz)
+    spine: str = "active"  # 'active' or 'rigid'
+    prior: str = "scripted"  # 'scripted': residual on the scripted bound; 'none': plain
+    residual_scale: float = 0.5  # largest residual, in normalised action units
+    randomize: bool = False  # domain randomisation of friction and motor strength
+    start_noise_rad: float = 0.01  # [rad] start-pitch noise
+
+    def prior_gait(self) -> BoundGait | None:
+        """The trajectory-generator prior, or None."""
+        if self.prior not in ("scripted", "none"):
+            raise ValueError(f"prior must be 'scripted' or 'none', got {self.prior!r}")
+        return BoundGait() if self.prior == "scripted" else None
+
+
+def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig) -> dict[str, float]:
+    """The study's reward as named, weighted terms (their sum is the reward)."""
+    velocity = np.exp(-((speed_mps - config.v_des) ** 2) / (2.0 * config.sigma**2))
+    return {"velocity": config.w_vel * float(velocity), "energy": -config.w_energy * energy_j}
+
+
+class Stoch2BoundEnv(gym.Env):
+    """Gymnasium env: 34-D observation, 5-D action in [-1, 1]."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, **kwargs):
+        self.config = EnvConfig(**kwargs)
+        self._prior = self.config.prior_gait()
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (O.OBS_DIM,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (A.ACTION_DIM,), np.float32)
+        self._sim: Simulator | None = None
+        self._steps = 0
+
+    def _sim_config(self, seed: int) -> SimConfig:
+        cfg = SimConfig(spine_mode=self.config.spine, seed=seed,
+                        start_noise_rad=self.config.start_noise_rad)
+        if self.config.randomize:
+            rng = np.random.default_rng(seed)
+            cfg = SimConfig(**{**asdict(cfg), "friction": float(rng.uniform(0.55, 0.8)),
+                               "torque_limit_nm": float(rng.uniform(5.0, 8.0))})
+        return cfg
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start a new episode at the robot's zero pose."""
+        super().reset(seed=seed)
+        episode_seed = int(self.np_random.integers(0, 2**31 - 1))
+        if self._sim is None or self.config.randomize:
+            if self._sim is not None:
+                self._sim.close()
+            self._sim = Simulator(self._sim_config(episode_seed))
+        state = self._sim.reset(seed=episode_seed)
+        self._steps = 0
+        self._x = float(state.base_position[0])
+        return O.from_state(state), {}
+
+    def step(self, action):
+        """One control step; returns (obs, reward, terminated, truncated, info)."""
+        sim = self._sim
+        prior = self._prior.action(sim.state.time_s) if self._prior is not None else None
+        physical = A.compose(action, prior, self.config.residual_scale)
+        state = sim.step(A.joint_targets(physical, self.config.spine).position)
+        self._steps += 1
+        x = float(state.base_position[0])
+        speed = (x - self._x) / sim.config.control_dt_s
+        self._x = x
+        terms = reward_terms(speed, state.energy_j, self.config)
+        terminated = R.is_fallen(state.imu_orientation, state.base_position[2])
+        truncated = self._steps >= self.config.episode_steps
+        info = {"speed_mps": speed, "energy_j": state.energy_j,
+                **{f"reward/{k}": v for k, v in terms.items()}}
+        return O.from_state(state), float(sum(terms.values())), terminated, truncated, info
+
+    def close(self):
+        """Release the simulator."""
+        if self._sim is not None:
+            self._sim.close()
+            self._sim = None

@@ -1,0 +1,163 @@
+"""PPO in PyTorch behind a narrow interface: act, record a step, compute returns, update."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO hyper-parameters."""
+
+    steps_per_env: int = 512  # rollout length per worker per update
+    epochs: int = 5
+    minibatches: int = 4
+    lr: float = 3e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip: float = 0.2
+    value_coef: float = 0.5
+    entropy_coef: float = 0.0
+    max_grad_norm: float = 0.5
+    init_log_std: float = -1.0  # initial exploration noise (std 0.37 in action units)
+
+
+def mlp(sizes: list[int], out_act: nn.Module | None) -> nn.Sequential:
+    """Linear layers with ReLU between them and an optional output activation."""
+    layers: list[nn.Module] = []
+    for i in range(len(sizes) - 1):
+        layers.append(nn.Linear(sizes[i], sizes[i + 1]))
+        if i < len(sizes) - 2:
+            layers.append(nn.ReLU())
+    if out_act is not None:
+        layers.append(out_act)
+    return nn.Sequential(*layers)
+
+
+class Normalizer(nn.Module):
+    """Running mean and variance of observations (Chan et al. parallel update)."""
+
+    def __init__(self, dim: int, clip: float = 10.0):
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(dim))
+        self.register_buffer("var", torch.ones(dim))
+        self.register_buffer("count", torch.tensor(1e-4))
+        self.clip = clip
+
+    def update(self, x: torch.Tensor) -> None:
+        """Fold a batch into the running statistics."""
+        b_mean, b_var, b_count = x.mean(0), x.var(0, unbiased=False), x.shape[0]
+        delta = b_mean - self.mean
+        total = self.count + b_count
+        self.mean += delta * b_count / total
+        self.var = (self.var * self.count + b_var * b_count
+                    + delta**2 * self.count * b_count / total) / total
+        self.count = total
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Normalise and clip."""
+        return ((x - self.mean) / torch.sqrt(self.var + 1e-8)).clamp(-self.clip, self.clip)
+
+
+class ActorCritic(nn.Module):
+    """The study's networks: actor 34-128-64-5 (ReLU, ReLU, tanh), critic 34-128-64-1."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden=(128, 64), init_log_std: float = -1.0):
+        super().__init__()
+        self.normalizer = Normalizer(obs_dim)
+        self.actor = mlp([obs_dim, *hidden, act_dim], nn.Tanh())
+        self.critic = mlp([obs_dim, *hidden, 1], None)
+        self.log_std = nn.Parameter(torch.full((act_dim,), init_log_std))
+        with torch.no_grad():  # start near the prior (or the box centre)
+            self.actor[-2].weight.mul_(0.01)
+            self.actor[-2].bias.zero_()
+
+    def distribution(self, obs_n: torch.Tensor) -> torch.distributions.Normal:
+        """Action distribution for normalised observations."""
+        return torch.distributions.Normal(self.actor(obs_n), self.log_std.exp())
+
+    def value(self, obs_n: torch.Tensor) -> torch.Tensor:
+        """State value for normalised observations."""
+        return self.critic(obs_n).squeeze(-1)
+
+
+def compute_gae(rewards: np.ndarray, values: np.ndarray, next_values: np.ndarray,
+                terminated: np.ndarray, episode_end: np.ndarray, gamma: float,
+                lam: float) -> tuple[np.ndarray, np.ndarray]:
+    """Generalised advantage estimation over a (T, N) rollout.
+
+    next_values[t] is V of the state after step t (the true final state when an episode
+    was truncated there), so truncation bootstraps and termination does not;
+    episode_end stops the advantage from flowing across episodes.
+    Returns (advantages, returns).
+    """
+    T = rewards.shape[0]
+    adv = np.zeros_like(rewards, dtype=np.float64)
+    running = np.zeros(rewards.shape[1:], dtype=np.float64)
+    for t in reversed(range(T)):
+        delta = rewards[t] + gamma * (1.0 - terminated[t]) * next_values[t] - values[t]
+        running = delta + gamma * lam * (1.0 - episode_end[t]) * running
+        adv[t] = running
+    return adv, adv + values
+
+
+class PPO:
+    """Proximal policy optimisation on an ActorCritic."""
+
+    def __init__(self, model: ActorCritic, config: PPOConfig):
+        self.model = model
+        self.config = config
+        self.optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sample actions for raw observations: (actions, log-probs, values)."""
+        obs_n = self.model.normalizer(torch.as_tensor(obs, dtype=torch.float32))
+        dist = self.model.distribution(obs_n)
+        action = dist.sample()
+        return (action.numpy(), dist.log_prob(action).sum(-1).numpy(),
+                self.model.value(obs_n).numpy())
+
+    @torch.no_grad()
+    def value(self, obs: np.ndarray) -> np.ndarray:
+        """Values of raw observations."""
+        obs_n = self.model.normalizer(torch.as_tensor(obs, dtype=torch.float32))
+        return self.model.value(obs_n).numpy()
+
+    def update(self, batch: dict[str, np.ndarray]) -> dict[str, float]:
+        """PPO epochs over a flattened rollout; returns named losses."""
+        cfg = self.config
+        t = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
+        with torch.no_grad():
+            obs_n = self.model.normalizer(t["obs"])
+        adv = (t["advantages"] - t["advantages"].mean()) / (t["advantages"].std() + 1e-8)
+        n = obs_n.shape[0]
+        stats = {"loss/policy": 0.0, "loss/value": 0.0, "loss/entropy": 0.0, "approx_kl": 0.0}
+        count = 0
+        for _ in range(cfg.epochs):
+            for idx in torch.randperm(n).chunk(cfg.minibatches):
+                dist = self.model.distribution(obs_n[idx])
+                logp = dist.log_prob(t["actions"][idx]).sum(-1)
+                ratio = torch.exp(logp - t["log_probs"][idx])
+                a = adv[idx]
+                policy_loss = -torch.min(ratio * a,
+                                         ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a).mean()
+                value_loss = (self.model.value(obs_n[idx]) - t["returns"][idx]).pow(2).mean()
+                entropy = dist.entropy().sum(-1).mean()
+                loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+                self.optimizer.zero_grad()
+                loss.backward()
+                nn.utils.clip_grad_norm_(self.model.parameters(), cfg.max_grad_norm)
+                self.optimizer.step()
+                stats["loss/policy"] += policy_loss.item()
+                stats["loss/value"] += value_loss.item()
+                stats["loss/entropy"] += entropy.item()
+                stats["approx_kl"] += (t["log_probs"][idx] - logp).mean().item()
+                count += 1
+        with torch.no_grad():  # the next rollout sees the new statistics
+            self.model.normalizer.update(t["obs"])
+        return {k: v / count for k, v in stats.items()}

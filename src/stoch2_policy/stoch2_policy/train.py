@@ -1,0 +1,344 @@
+"""Train a bound with PPO on parallel Stoch2Bound-v0 workers.
+
+    python -m stoch2_policy.train --spine active --v-des 2.0 --steps 3000000 --envs 2 \
+        --out runs/train_spine
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from stoch2_policy import observation as O
+from stoch2_policy.action import ACTION_DIM
+from stoch2_policy.env import EnvConfig, Stoch2BoundEnv
+from stoch2_policy.policy_file import export_policy, gait_metadata
+from stoch2_policy.ppo import PPO, ActorCritic, PPOConfig, compute_gae
+
+CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_return",
+                "episode_length", "speed_mps", "energy_j_per_step", "reward_velocity",
+                "reward_energy", "eval_speed_mps", "loss_policy", "loss_value", "approx_kl")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run (the checkpoint records it; resume refuses a different one)."""
+
+    spine: str = "active"
+    v_des: float = 2.0  # [m/s]
+    steps: int = 2_000_000  # total env steps
+    envs: int = field(default_factory=lambda: os.cpu_count() or 1)
+    seed: int = 0
+    prior: str = "scripted"
+    residual_scale: float = 0.5
+    eval_every: int = 10  # updates between deterministic 5 s evaluations
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+
+    def env_config(self) -> EnvConfig:
+        """The env settings of this run."""
+        return EnvConfig(v_des=self.v_des, spine=self.spine, prior=self.prior,
+                         residual_scale=self.residual_scale)
+
+
+def _make_env(env_config: EnvConfig):
+    return lambda: Stoch2BoundEnv(**asdict(env_config))
+
+
+def make_vector_env(config: TrainConfig) -> gym.vector.VectorEnv:
+    """Worker processes (one per env), auto-resetting within the step."""
+    fns = [_make_env(config.env_config()) for _ in range(config.envs)]
+    mode = gym.vector.AutoresetMode.SAME_STEP
+    if config.envs == 1:
+        return gym.vector.SyncVectorEnv(fns, autoreset_mode=mode)
+    return gym.vector.AsyncVectorEnv(fns, autoreset_mode=mode)
+
+
+def _comparable(config: TrainConfig) -> dict:
+    d = asdict(config)
+    d.pop("steps")
+    return d
+
+
+def load_checkpoint(path: Path, config: TrainConfig, ppo: PPO) -> dict:
+    """Restore a run; ValueError naming the file and the first differing setting."""
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:
+        raise ValueError(f"checkpoint {path}: cannot be read ({exc.__class__.__name__})") from exc
+    saved = json.loads(ckpt["config"])
+    mine = _comparable(config)
+    for key in mine:
+        if saved.get(key) != mine[key]:
+            raise ValueError(f"checkpoint {path} was trained with {key}={saved.get(key)!r}, "
+                             f"this run has {key}={mine[key]!r}")
+    ppo.model.load_state_dict(ckpt["model"])
+    ppo.optimizer.load_state_dict(ckpt["optimizer"])
+    return {"env_steps": int(ckpt["env_steps"]), "update": int(ckpt["update"]),
+            "wall_s": float(ckpt["wall_s"]), "first_target": ckpt.get("first_target", "")}
+
+
+def save_checkpoint(path: Path, config: TrainConfig, ppo: PPO, progress: dict) -> None:
+    """Write the checkpoint atomically (a Ctrl-C mid-write leaves the old one)."""
+    tmp = path.with_suffix(".tmp")
+    torch.save({"config": json.dumps(_comparable(config)), "model": ppo.model.state_dict(),
+                "optimizer": ppo.optimizer.state_dict(), **progress}, tmp)
+    os.replace(tmp, path)
+
+
+def _git_commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                              check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def evaluate_speed(model: ActorCritic, config: TrainConfig, seconds: float = 5.0) -> float:
+    """Mean forward speed of the deterministic policy over one episode (0 on an early fall)."""
+    env = Stoch2BoundEnv(**{**asdict(config.env_config()), "episode_steps": int(seconds * 100)})
+    obs, _ = env.reset(seed=12345)
+    x0 = float(env._sim.state.base_position[0])
+    steps, done = 0, False
+    while not done:
+        with torch.no_grad():
+            a = model.actor(model.normalizer(torch.as_tensor(obs))).numpy()
+        obs, _, term, trunc, _ = env.step(a)
+        steps += 1
+        done = term or trunc
+    speed = (float(env._sim.state.base_position[0]) - x0) / (steps * 0.01)
+    env.close()
+    return speed if not term else 0.0
+
+
+class Rollout:
+    """Fixed-size (T, N) buffers of one rollout."""
+
+    def __init__(self, T: int, N: int):
+        z = lambda *s: np.zeros((T, N, *s), dtype=np.float32)  # noqa: E731
+        self.obs, self.actions = z(O.OBS_DIM), z(ACTION_DIM)
+        self.log_probs, self.values, self.rewards = z(), z(), z()
+        self.next_values, self.terminated, self.ended = z(), z(), z()
+        self.speed, self.energy, self.r_vel, self.r_energy = z(), z(), z(), z()
+
+
+def _step_infos(info: dict, ended: np.ndarray, key: str) -> np.ndarray:
+    """A per-env info value, taken from final_info for envs that just reset."""
+    values = np.array(info.get(key, np.zeros(len(ended))), dtype=np.float64)
+    final = info.get("final_info", {})
+    if ended.any() and key in final:
+        values = np.where(ended, final[key], values)
+    return values
+
+
+def collect(envs, ppo: PPO, obs: np.ndarray, T: int, episodes: dict) -> tuple[Rollout, np.ndarray]:
+    """Run T steps on every worker; returns the rollout and the next observations."""
+    buf = Rollout(T, envs.num_envs)
+    for t in range(T):
+        action, logp, value = ppo.act(obs)
+        next_obs, reward, term, trunc, info = envs.step(action)
+        ended = term | trunc
+        boot_obs = next_obs.copy()
+        if ended.any():
+            for i in np.flatnonzero(ended):
+                boot_obs[i] = info["final_obs"][i]
+        buf.obs[t], buf.actions[t], buf.log_probs[t], buf.values[t] = obs, action, logp, value
+        buf.rewards[t], buf.terminated[t], buf.ended[t] = reward, term, ended
+        buf.next_values[t] = ppo.value(boot_obs)
+        buf.speed[t] = _step_infos(info, ended, "speed_mps")
+        buf.energy[t] = _step_infos(info, ended, "energy_j")
+        buf.r_vel[t] = _step_infos(info, ended, "reward/velocity")
+        buf.r_energy[t] = _step_infos(info, ended, "reward/energy")
+        episodes["return"] += reward
+        episodes["length"] += 1
+        for i in np.flatnonzero(ended):
+            episodes["done_returns"].append(float(episodes["return"][i]))
+            episodes["done_lengths"].append(int(episodes["length"][i]))
+            episodes["return"][i] = 0.0
+            episodes["length"][i] = 0
+        obs = next_obs
+    return buf, obs
+
+
+def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
+    """Run PPO; writes checkpoint.pt, policy.pt, curve.csv, provenance.json under `out`."""
+    from torch.utils.tensorboard import SummaryWriter
+    from tqdm import tqdm
+
+    out.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(config.seed)
+    np.random.seed(config.seed)
+    torch.set_num_threads(1)
+    model = ActorCritic(O.OBS_DIM, ACTION_DIM, init_log_std=config.ppo.init_log_std)
+    ppo = PPO(model, config.ppo)
+    ckpt_path = out / "checkpoint.pt"
+    progress = {"env_steps": 0, "update": 0, "wall_s": 0.0, "first_target": ""}
+    if resume and ckpt_path.exists():
+        progress = load_checkpoint(ckpt_path, config, ppo)
+    curve_path = out / "curve.csv"
+    new_curve = not (resume and curve_path.exists())
+    curve_file = curve_path.open("w" if new_curve else "a", newline="")
+    curve = csv.DictWriter(curve_file, fieldnames=CURVE_FIELDS)
+    if new_curve:
+        curve.writeheader()
+    writer = SummaryWriter(str(out / "tb"))
+    envs = make_vector_env(config)
+    obs, _ = envs.reset(seed=config.seed + progress["update"])
+    episodes = {"return": np.zeros(config.envs), "length": np.zeros(config.envs, dtype=int),
+                "done_returns": [], "done_lengths": []}
+    T = config.ppo.steps_per_env
+    bar = tqdm(total=config.steps, initial=progress["env_steps"], unit="step",
+               desc=f"PPO {config.spine}", dynamic_ncols=True, mininterval=2.0)
+    start = time.time() - progress["wall_s"]
+    interrupted = False
+    try:
+        while progress["env_steps"] < config.steps:
+            t0 = time.time()
+            buf, obs = collect(envs, ppo, obs, T, episodes)
+            rate = T * config.envs / (time.time() - t0)
+            adv, ret = compute_gae(buf.rewards, buf.values, buf.next_values, buf.terminated,
+                                   buf.ended, config.ppo.gamma, config.ppo.gae_lambda)
+            flat = lambda a: a.reshape(T * config.envs, *a.shape[2:])  # noqa: E731
+            losses = ppo.update({"obs": flat(buf.obs), "actions": flat(buf.actions),
+                                 "log_probs": flat(buf.log_probs), "advantages": flat(adv),
+                                 "returns": flat(ret)})
+            progress["update"] += 1
+            progress["env_steps"] += T * config.envs
+            progress["wall_s"] = time.time() - start
+            row = {"update": progress["update"], "env_steps": progress["env_steps"],
+                   "wall_s": round(progress["wall_s"], 1), "env_steps_per_s": round(rate, 1),
+                   "episode_return": _mean(episodes["done_returns"]),
+                   "episode_length": _mean(episodes["done_lengths"]),
+                   "speed_mps": float(buf.speed.mean()),
+                   "energy_j_per_step": float(buf.energy.mean()),
+                   "reward_velocity": float(buf.r_vel.mean()),
+                   "reward_energy": float(buf.r_energy.mean()), "eval_speed_mps": "",
+                   "loss_policy": losses["loss/policy"], "loss_value": losses["loss/value"],
+                   "approx_kl": losses["approx_kl"]}
+            episodes["done_returns"].clear()
+            episodes["done_lengths"].clear()
+            if progress["update"] % config.eval_every == 0:
+                row["eval_speed_mps"] = round(evaluate_speed(model, config), 3)
+                if row["eval_speed_mps"] >= config.v_des and not progress["first_target"]:
+                    progress["first_target"] = json.dumps(
+                        {"env_steps": progress["env_steps"], "wall_s": progress["wall_s"]})
+            curve.writerow(row)
+            curve_file.flush()
+            for key, value in row.items():
+                if isinstance(value, float):
+                    writer.add_scalar(f"train/{key}", value, progress["env_steps"])
+            save_checkpoint(ckpt_path, config, ppo, progress)
+            bar.update(T * config.envs)
+            bar.set_postfix(speed=f"{row['speed_mps']:.2f}", eval=row["eval_speed_mps"],
+                            ret=f"{row['episode_return']:.1f}")
+    except KeyboardInterrupt:
+        interrupted = True
+        save_checkpoint(ckpt_path, config, ppo, progress)
+        print(f"\ninterrupted: checkpoint saved at {progress['env_steps']} steps", file=sys.stderr)
+    finally:
+        bar.close()
+        envs.close()
+        writer.close()
+        curve_file.close()
+    provenance = _provenance(config, progress, interrupted)
+    export_policy(model, out / "policy.pt", provenance)
+    (out / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
+    plot_curve(curve_path, out / "curve.png")
+    return provenance
+
+
+def _mean(values: list) -> float:
+    return float(np.mean(values)) if values else float("nan")
+
+
+def _provenance(config: TrainConfig, progress: dict, interrupted: bool) -> dict:
+    env = config.env_config()
+    return {
+        "spine": config.spine, "v_des": config.v_des, "prior": config.prior,
+        "residual_scale": config.residual_scale if env.prior_gait() else 0.0,
+        "gait": gait_metadata(env.prior_gait()),
+        "train_config": asdict(config), "env_config": asdict(env), "commit": _git_commit(),
+        "seed": config.seed, "env_steps": progress["env_steps"],
+        "wall_s": round(progress["wall_s"], 1), "cores": os.cpu_count(), "workers": config.envs,
+        "machine": platform.processor() or platform.machine(),
+        "first_reached_v_des": json.loads(progress["first_target"] or "null"),
+        "interrupted": interrupted,
+    }
+
+
+def plot_curve(csv_path: Path, png_path: Path) -> None:
+    """Learning curve: training speed, evaluation speed and return against env steps."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with csv_path.open() as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return
+    steps = np.array([float(r["env_steps"]) for r in rows]) / 1e6
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.5))
+    ax1.plot(steps, [float(r["speed_mps"]) for r in rows], label="training (stochastic)")
+    ev = [(s, float(r["eval_speed_mps"])) for s, r in zip(steps, rows) if r["eval_speed_mps"]]
+    if ev:
+        ax1.plot(*zip(*ev), "o-", label="evaluation (deterministic, 5 s)")
+    ax1.set_xlabel("env steps [M]")
+    ax1.set_ylabel("forward speed [m/s]")
+    ax1.legend()
+    ax1.grid(alpha=0.3)
+    ax2.plot(steps, [float(r["episode_return"]) for r in rows])
+    ax2.set_xlabel("env steps [M]")
+    ax2.set_ylabel("episode return")
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=100)
+    plt.close(fig)
+
+
+def parse_args(argv: list[str] | None = None) -> tuple[TrainConfig, Path, bool]:
+    """Command line -> (config, output folder, resume?)."""
+    d = TrainConfig()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--spine", choices=("active", "rigid"), default=d.spine)
+    ap.add_argument("--v-des", type=float, default=d.v_des)
+    ap.add_argument("--steps", type=int, default=d.steps)
+    ap.add_argument("--envs", type=int, default=d.envs)
+    ap.add_argument("--seed", type=int, default=d.seed)
+    ap.add_argument("--prior", choices=("scripted", "none"), default=d.prior)
+    ap.add_argument("--steps-per-env", type=int, default=d.ppo.steps_per_env)
+    ap.add_argument("--eval-every", type=int, default=d.eval_every)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    a = ap.parse_args(argv)
+    ppo = PPOConfig(**{**asdict(d.ppo), "steps_per_env": a.steps_per_env})
+    config = TrainConfig(spine=a.spine, v_des=a.v_des, steps=a.steps, envs=a.envs, seed=a.seed,
+                         prior=a.prior, eval_every=a.eval_every, ppo=ppo)
+    return config, a.out, a.resume
+
+
+def main(argv: list[str] | None = None) -> int:
+    """CLI entry point."""
+    config, out, resume = parse_args(argv)
+    try:
+        provenance = train(config, out, resume)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps({k: provenance[k] for k in ("env_steps", "wall_s", "first_reached_v_des")}))
+    return 130 if provenance["interrupted"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
