@@ -291,9 +291,10 @@ def plot_curve(csv_path: Path, png_path: Path) -> None:
     steps = np.array([float(r["env_steps"]) for r in rows]) / 1e6
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.5))
     ax1.plot(steps, [float(r["speed_mps"]) for r in rows], label="training (stochastic)")
-    ev = [(s, float(r["eval_speed_mps"])) for s, r in zip(steps, rows) if r["eval_speed_mps"]]
+    ev = [(s, float(r["eval_speed_mps"]))
+          for s, r in zip(steps, rows, strict=True) if r["eval_speed_mps"]]
     if ev:
-        ax1.plot(*zip(*ev), "o-", label="evaluation (deterministic, 5 s)")
+        ax1.plot(*zip(*ev, strict=True), "o-", label="evaluation (deterministic, 5 s)")
     ax1.set_xlabel("env steps [M]")
     ax1.set_ylabel("forward speed [m/s]")
     ax1.legend()

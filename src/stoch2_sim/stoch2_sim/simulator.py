@@ -213,7 +213,8 @@ class Simulator:
         q_t = clipped[self._pd_slots]
         dq_t = dq_target[self._pd_slots]
         p, body, ids, torque_ctrl = self.p, self.body, self._pd_ids, self.p.TORQUE_CONTROL
-        kp, kd, limit, dt = self._kp, self._kd, self.config.torque_limit_nm, self.config.physics_dt_s
+        kp, kd = self._kp, self._kd
+        limit, dt = self.config.torque_limit_nm, self.config.physics_dt_s
         energy = work = 0.0
         tau = np.zeros(len(ids))
         for _ in range(self.config.substeps):
@@ -282,7 +283,7 @@ class Simulator:
     def feet_in_hip_frames(self) -> np.ndarray:
         """Each foot centre in its leg's sagittal frame at the hip motor (x fwd, y up), (4, 2)."""
         out = []
-        for leg, foot in zip(R.LEGS, self.foot_ids):
+        for leg, foot in zip(R.LEGS, self.foot_ids, strict=False):
             hip = self.p.getLinkState(self.body, self.joint_index[f"{leg}_abduction_joint"],
                                       computeForwardKinematics=True)
             rot = np.array(self.p.getMatrixFromQuaternion(hip[5])).reshape(3, 3)

@@ -1,0 +1,92 @@
+"""`make bench`: speed figures of the stack, printed and written to runs/bench.json.
+
+Every figure is measured on one core in this process unless its name says otherwise;
+ratios compare figures from the same run. Timing noise on this machine is about 25 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from stoch2_policy.action import joint_targets
+from stoch2_policy.gait import BoundGait
+from stoch2_sim.simulator import SimConfig, Simulator
+
+
+def _bound_targets(seconds: float, config: SimConfig) -> list[np.ndarray]:
+    gait = BoundGait()
+    n = round(seconds / config.control_dt_s)
+    return [joint_targets(gait.action(k * config.control_dt_s), config.spine_mode).position
+            for k in range(n)]
+
+
+def closure_error_during_bound_mm(seconds: float = 10.0, config: SimConfig = SimConfig()) -> float:
+    """Largest closure gap of any leg, sampled every control step of the scripted bound."""
+    sim = Simulator(config)
+    worst = 0.0
+    for target in _bound_targets(seconds, config):
+        sim.step(target)
+        worst = max(worst, float(sim.closure_gaps_m().max()))
+    sim.close()
+    return worst * 1000.0
+
+
+def bench_sim(seconds: float = 10.0) -> dict:
+    """Raw physics rate, control-step rate, realtime factor and closure error."""
+    config = SimConfig()
+    targets = _bound_targets(seconds, config)
+    sim = Simulator(config)
+    for target in targets[:50]:  # into the gait first
+        sim.step(target)
+    n_raw = 5000
+    t0 = time.perf_counter()
+    for _ in range(n_raw):
+        sim.p.stepSimulation()
+    raw = n_raw / (time.perf_counter() - t0)
+    sim.reset()
+    t0 = time.perf_counter()
+    for target in targets:
+        sim.step(target)
+    control = len(targets) / (time.perf_counter() - t0)
+    sim.close()
+    return {
+        "sim.raw_physics_steps_per_s": round(raw, 1),
+        "sim.control_steps_per_s": round(control, 1),
+        "sim.realtime_factor": round(control * config.control_dt_s, 2),
+        "sim.control_hz": config.control_hz,
+        "sim.physics_dt_s": config.physics_dt_s,
+        "sim.substeps": config.substeps,
+        "sim.solver_iterations": config.solver_iterations,
+        "sim.control_over_raw": round(control * config.substeps / raw, 3),
+        "sim.closure_error_mm_max": round(closure_error_during_bound_mm(seconds, config), 4),
+    }
+
+
+SECTIONS = {"sim": bench_sim}
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the benchmark sections, print them and write the JSON file."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("runs/bench.json"))
+    ap.add_argument("--only", choices=sorted(SECTIONS), nargs="*")
+    args = ap.parse_args(argv)
+    results: dict = {}
+    for name in args.only or SECTIONS:
+        print(f"[bench] {name} ...", flush=True)
+        figures = SECTIONS[name]()
+        results.update(figures)
+        for key, value in figures.items():
+            print(f"  {key:40s} {value}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
