@@ -1,0 +1,99 @@
+"""The env, the reward, GAE against hand-worked numbers, and a smoke training run."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import stoch2_policy  # noqa: F401  (registers Stoch2Bound-v0)
+from stoch2_policy.env import EnvConfig, Stoch2BoundEnv, reward_terms
+from stoch2_policy.ppo import PPOConfig, compute_gae
+from stoch2_policy.train import TrainConfig, load_checkpoint, train
+
+
+def _gae(terminated, ended):
+    # rewards 1, 2, 3; V = 0.5, 1.0, 1.5; V(next) = 1.0, 1.5, 2.0; gamma 0.9, lambda 0.8
+    r = np.array([[1.0], [2.0], [3.0]])
+    v = np.array([[0.5], [1.0], [1.5]])
+    nv = np.array([[1.0], [1.5], [2.0]])
+    adv, ret = compute_gae(r, v, nv, np.array(terminated, float)[:, None],
+                           np.array(ended, float)[:, None], 0.9, 0.8)
+    return adv[:, 0], ret[:, 0]
+
+
+def test_gae_three_steps_by_hand():
+    adv, ret = _gae([0, 0, 0], [0, 0, 0])
+    # delta = 1 + .9*1.0 - .5 = 1.4;  2 + .9*1.5 - 1 = 2.35;  3 + .9*2 - 1.5 = 3.3
+    # A2 = 3.3;  A1 = 2.35 + .72*3.3 = 4.726;  A0 = 1.4 + .72*4.726 = 4.80272
+    assert adv == pytest.approx([4.80272, 4.726, 3.3])
+    assert ret == pytest.approx(adv + [0.5, 1.0, 1.5])
+
+
+def test_gae_terminal_step_cuts_the_bootstrap():
+    adv, _ = _gae([0, 1, 0], [0, 1, 0])
+    # delta1 = 2 - 1.0 = 1.0 (no V(next)); A1 = 1.0; A0 = 1.4 + .72*1.0 = 2.12
+    assert adv == pytest.approx([2.12, 1.0, 3.3])
+
+
+def test_gae_truncation_bootstraps_but_does_not_flow_across_episodes():
+    adv, _ = _gae([0, 0, 0], [0, 1, 0])
+    # delta1 keeps .9*V(final state) = 2.35; A1 = 2.35; A0 = 1.4 + .72*2.35 = 3.092
+    assert adv == pytest.approx([3.092, 2.35, 3.3])
+
+
+def test_reward_terms_by_hand():
+    terms = reward_terms(1.5, 2.0, EnvConfig(v_des=2.0, sigma=1.0))
+    # N(2, 1) at 1.5 times sigma sqrt(2 pi) = exp(-0.25 / 2) = 0.8824969
+    assert terms["velocity"] == pytest.approx(math.exp(-0.125))
+    assert terms["energy"] == pytest.approx(-0.02 * 2.0)
+
+
+def test_env_passes_gymnasium_checker_and_is_registered():
+    env = Stoch2BoundEnv()
+    check_env(env, skip_render_check=True)
+    env.close()
+    made = gym.make("Stoch2Bound-v0", v_des=1.5, spine="rigid")
+    assert made.unwrapped.config.v_des == 1.5 and made.unwrapped.config.spine == "rigid"
+    obs, _ = made.reset(seed=0)
+    assert obs.shape == (34,) and np.all(np.isfinite(obs))
+    obs, reward, term, trunc, info = made.step(made.action_space.sample())
+    assert set(info) >= {"reward/velocity", "reward/energy", "speed_mps"}
+    assert reward == pytest.approx(info["reward/velocity"] + info["reward/energy"])
+    made.close()
+
+
+def test_bad_prior_name_is_a_clear_error():
+    with pytest.raises(ValueError, match="prior"):
+        Stoch2BoundEnv(prior="magic")
+
+
+def _tiny(tmp_path, **changes):
+    cfg = TrainConfig(steps=256, envs=1, eval_every=1, seed=7,
+                      ppo=PPOConfig(steps_per_env=128, epochs=1, minibatches=2))
+    return TrainConfig(**{**cfg.__dict__, **changes})
+
+
+def test_smoke_training_writes_a_loadable_policy_and_a_curve(tmp_path):
+    from stoch2_policy.policy_file import load_policy
+
+    provenance = train(_tiny(tmp_path), tmp_path)
+    assert provenance["env_steps"] == 256 and provenance["seed"] == 7
+    for name in ("policy.pt", "checkpoint.pt", "curve.csv", "curve.png", "provenance.json"):
+        assert (tmp_path / name).is_file(), name
+    rows = (tmp_path / "curve.csv").read_text().strip().splitlines()
+    assert len(rows) == 3  # header + two updates
+    controller = load_policy(tmp_path / "policy.pt")
+    action = controller.act(np.zeros(34, dtype=np.float32), 0.1)
+    assert action.shape == (5,) and np.all(np.isfinite(action))
+
+
+def test_resume_from_another_configuration_names_file_and_setting(tmp_path):
+    train(_tiny(tmp_path), tmp_path)
+    from stoch2_policy.ppo import PPO, ActorCritic
+
+    other = _tiny(tmp_path, spine="rigid")
+    ppo = PPO(ActorCritic(34, 5), other.ppo)
+    with pytest.raises(ValueError, match=r"checkpoint.pt.*spine='active'"):
+        load_checkpoint(tmp_path / "checkpoint.pt", other, ppo)
