@@ -67,7 +67,44 @@ def bench_sim(seconds: float = 10.0) -> dict:
     }
 
 
-SECTIONS = {"sim": bench_sim}
+def _collect_rate(envs: int, steps_per_env: int) -> float:
+    """Env steps per second of PPO rollout collection with `envs` worker processes."""
+    import torch
+
+    from stoch2_policy.ppo import PPO, ActorCritic, PPOConfig
+    from stoch2_policy.train import TrainConfig, collect, make_vector_env
+
+    torch.set_num_threads(1)
+    config = TrainConfig(envs=envs)
+    vec = make_vector_env(config)
+    ppo = PPO(ActorCritic(34, 5), PPOConfig())
+    episodes = {"return": np.zeros(envs), "length": np.zeros(envs, dtype=int),
+                "done_returns": [], "done_lengths": []}
+    obs, _ = vec.reset(seed=0)
+    _, obs = collect(vec, ppo, obs, 50, episodes)  # warm up the workers
+    t0 = time.perf_counter()
+    collect(vec, ppo, obs, steps_per_env, episodes)
+    rate = steps_per_env * envs / (time.perf_counter() - t0)
+    vec.close()
+    return rate
+
+
+def bench_train(steps_per_env: int = 1500) -> dict:
+    """Training throughput with one worker per core, and its scaling over one worker."""
+    import os
+
+    cores = os.cpu_count() or 1
+    single = _collect_rate(1, steps_per_env)
+    parallel = _collect_rate(cores, steps_per_env)
+    return {
+        "train.workers": cores,
+        "train.single_env_steps_per_s": round(single, 1),
+        "train.env_steps_per_s": round(parallel, 1),
+        "train.scaling_efficiency": round(parallel / (cores * single), 3),
+    }
+
+
+SECTIONS = {"sim": bench_sim, "train": bench_train}
 
 
 def main(argv: list[str] | None = None) -> None:

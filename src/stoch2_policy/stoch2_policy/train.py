@@ -143,32 +143,40 @@ def _step_infos(info: dict, ended: np.ndarray, key: str) -> np.ndarray:
 
 
 def collect(envs, ppo: PPO, obs: np.ndarray, T: int, episodes: dict) -> tuple[Rollout, np.ndarray]:
-    """Run T steps on every worker; returns the rollout and the next observations."""
+    """Run T steps on every worker; returns the rollout and the next observations.
+
+    V(next state) of step t is the value the next act() computes anyway, except where
+    an episode ended: there the true final observation is evaluated separately.
+    """
     buf = Rollout(T, envs.num_envs)
+    action, logp, value = ppo.act(obs)
     for t in range(T):
-        action, logp, value = ppo.act(obs)
         next_obs, reward, term, trunc, info = envs.step(action)
         ended = term | trunc
-        boot_obs = next_obs.copy()
-        if ended.any():
-            for i in np.flatnonzero(ended):
-                boot_obs[i] = info["final_obs"][i]
         buf.obs[t], buf.actions[t], buf.log_probs[t], buf.values[t] = obs, action, logp, value
         buf.rewards[t], buf.terminated[t], buf.ended[t] = reward, term, ended
-        buf.next_values[t] = ppo.value(boot_obs)
         buf.speed[t] = _step_infos(info, ended, "speed_mps")
         buf.energy[t] = _step_infos(info, ended, "energy_j")
         buf.r_vel[t] = _step_infos(info, ended, "reward/velocity")
         buf.r_energy[t] = _step_infos(info, ended, "reward/energy")
-        episodes["return"] += reward
-        episodes["length"] += 1
-        for i in np.flatnonzero(ended):
-            episodes["done_returns"].append(float(episodes["return"][i]))
-            episodes["done_lengths"].append(int(episodes["length"][i]))
-            episodes["return"][i] = 0.0
-            episodes["length"][i] = 0
+        action, logp, value = ppo.act(next_obs)
+        buf.next_values[t] = value
+        if ended.any():
+            idx = np.flatnonzero(ended)
+            buf.next_values[t, idx] = ppo.value(np.stack([info["final_obs"][i] for i in idx]))
+        _count_episodes(episodes, reward, ended)
         obs = next_obs
     return buf, obs
+
+
+def _count_episodes(episodes: dict, reward: np.ndarray, ended: np.ndarray) -> None:
+    episodes["return"] += reward
+    episodes["length"] += 1
+    for i in np.flatnonzero(ended):
+        episodes["done_returns"].append(float(episodes["return"][i]))
+        episodes["done_lengths"].append(int(episodes["length"][i]))
+        episodes["return"][i] = 0.0
+        episodes["length"][i] = 0
 
 
 def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
