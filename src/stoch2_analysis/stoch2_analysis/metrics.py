@@ -67,3 +67,67 @@ def dominant_frequency_hz(signal: np.ndarray, time_s: np.ndarray) -> float:
     spec = np.abs(np.fft.rfft(signal - signal.mean()))
     freqs = np.fft.rfftfreq(len(signal), _period(time_s))
     return float(freqs[int(np.argmax(spec[1:])) + 1])
+
+
+def feet_world(position: np.ndarray, base_position: np.ndarray,
+               orientation: np.ndarray) -> np.ndarray:
+    """Foot centres in the world from joint angles and odometry; (T, 4, 3)."""
+    from stoch2_policy.kinematics import feet_in_base_frame
+    from stoch2_sim.geometry import quat_to_matrix
+
+    local = feet_in_base_frame(position)
+    return base_position[:, None, :] + np.einsum("tij,tkj->tki", quat_to_matrix(orientation),
+                                                 local)
+
+
+def stance_mask(foot_z: np.ndarray, down_m: float = R.FOOT_RADIUS_M + 0.004,
+                up_m: float = R.FOOT_RADIUS_M + 0.012) -> np.ndarray:
+    """Stance (True) or swing per sample and foot, with hysteresis between two heights."""
+    mask = np.zeros(foot_z.shape, dtype=bool)
+    state = foot_z[0] < down_m
+    for t in range(foot_z.shape[0]):
+        state = np.where(foot_z[t] < down_m, True, np.where(foot_z[t] > up_m, False, state))
+        mask[t] = state
+    return mask
+
+
+def touchdown_indices(stance: np.ndarray) -> list[np.ndarray]:
+    """Sample indices where each foot goes from swing to stance."""
+    rises = np.diff(stance.astype(int), axis=0) == 1
+    return [np.flatnonzero(rises[:, k]) + 1 for k in range(stance.shape[1])]
+
+
+def stride_lengths_m(foot_x: np.ndarray, touchdowns: list[np.ndarray]) -> np.ndarray:
+    """Forward distance between successive touchdowns of the same foot, all feet."""
+    parts = [np.diff(foot_x[idx, k]) for k, idx in enumerate(touchdowns) if len(idx) > 1]
+    return np.concatenate(parts) if parts else np.array([])
+
+
+def stride_frequency_hz(time_s: np.ndarray, touchdowns: list[np.ndarray]) -> float:
+    """Touchdowns per second of the same foot, averaged over feet."""
+    periods = [np.diff(time_s[idx]) for idx in touchdowns if len(idx) > 1]
+    periods = np.concatenate(periods) if periods else np.array([])
+    return float(1.0 / periods.mean()) if len(periods) else math.nan
+
+
+def cycle_profiles(signal: np.ndarray, starts: np.ndarray,
+                   points: int = 100) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std of a (T, J) signal over gait cycles, resampled to `points` phases."""
+    cycles = []
+    phase = np.linspace(0.0, 1.0, points, endpoint=False)
+    for a, b in zip(starts[:-1], starts[1:], strict=True):
+        if b - a < 3:
+            continue
+        src = np.linspace(0.0, 1.0, b - a, endpoint=False)
+        cycles.append(np.stack([np.interp(phase, src, signal[a:b, j])
+                                for j in range(signal.shape[1])], axis=1))
+    if not cycles:
+        return np.full((points, signal.shape[1]), np.nan), np.full((points, signal.shape[1]),
+                                                                   np.nan)
+    stack = np.stack(cycles)
+    return stack.mean(axis=0), stack.std(axis=0)
+
+
+def peak_abs(values: np.ndarray) -> np.ndarray:
+    """Largest magnitude per column."""
+    return np.abs(values).max(axis=0)

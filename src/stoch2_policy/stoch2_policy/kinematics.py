@@ -124,3 +124,27 @@ def passive_angles(hip: np.ndarray, knee: np.ndarray) -> tuple[np.ndarray, np.nd
     lower_hip = _wrap(links["theta_lower_hip"] - _ZERO["lower_hip"] - np.asarray(hip))
     lower_knee = _wrap(links["theta_lower_knee"] - _ZERO["lower_knee"] - np.asarray(knee))
     return lower_hip, lower_knee
+
+
+def feet_in_base_frame(position: np.ndarray) -> np.ndarray:
+    """Foot centres in the spine-link (base) frame from the 10 joint angles; (..., 4, 3).
+
+    Needs only joint states, so it works on hardware logs as well as in simulation.
+    """
+    from stoch2_sim import robot as R
+
+    q = np.asarray(position, dtype=float)
+    out = np.zeros((*q.shape[:-1], len(R.LEGS), 3))
+    for k, leg in enumerate(R.LEGS):
+        foot = fk_xy(q[..., R.HIP_INDEX[leg]], q[..., R.KNEE_INDEX[leg]])
+        front = leg[0] == "f"
+        joint_x = R.FRONT_SPINE_X_M if front else R.BACK_SPINE_X_M
+        spine = q[..., R.SPINE_INDEX[0] if front else R.SPINE_INDEX[1]]
+        local = R.hip_mount(leg) - np.array([joint_x, 0.0, 0.0])
+        x = local[0] + foot[..., 0]
+        z = local[2] + foot[..., 1]
+        c, s = np.cos(spine), np.sin(spine)  # rotation about +y by the spine angle
+        out[..., k, 0] = joint_x + c * x + s * z
+        out[..., k, 1] = local[1]
+        out[..., k, 2] = -s * x + c * z
+    return out

@@ -61,7 +61,7 @@ class FiveBar:
     l3: float = 0.15501  # lower knee link, Kj -> C
     hip_zero: float = -3.0 * math.pi / 4.0  # upper-hip direction at hip motor zero
     knee_zero: float = -7.0 * math.pi / 18.0  # upper-knee direction at knee motor zero
-    foot_radius: float = 0.010
+    foot_radius: float = 0.010  # [m] (same as FOOT_RADIUS_M)
 
     @property
     def reach_max(self) -> float:
@@ -124,6 +124,7 @@ BODY_COM_UP_M = 0.02
 SPINE_MASS_KG = 0.1
 ABDUCTION_MASS_KG = 0.277
 LEG_LINK_MASS_KG = 0.1
+FOOT_RADIUS_M = 0.010
 FOOT_MASS_KG = 0.01  # taken out of the lower-hip link's 0.1 kg
 LEG_LINK_INERTIA = 1.4e-5
 ROTOR_INERTIA_KGM2 = 2.0e-3
