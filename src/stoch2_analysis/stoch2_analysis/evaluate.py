@@ -23,7 +23,7 @@ from stoch2_sim.simulator import SimConfig, Simulator
 
 METRIC_KEYS = ("mean_speed_mps", "distance_m", "froude", "body_lengths_per_s", "cot",
                "stride_length_m", "stride_frequency_hz", "pair_phase_lag_deg",
-               "com_height_m")
+               "com_height_m", "peak_leg_torque_nm")
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,10 @@ def summarize(trace: Trace) -> dict:
             out["stride_length_m"] = float(strides.mean()) if len(strides) else None
             out["stride_frequency_hz"] = M.stride_frequency_hz(t, touchdowns)
     if trace.effort is not None:
-        out["peak_torque_nm"] = dict(zip(R.MOTOR_JOINTS, M.peak_abs(trace.effort).tolist(),
-                                         strict=True))
+        peaks = M.peak_abs(trace.effort)
+        out["peak_torque_nm"] = dict(zip(R.MOTOR_JOINTS, peaks.tolist(), strict=True))
+        legs = [i for i in range(R.NUM_MOTORS) if i not in R.SPINE_INDEX]
+        out["peak_leg_torque_nm"] = float(peaks[legs].max())
     out["fell"] = trace.fell
     return out
 
@@ -125,11 +127,6 @@ def _fmt(value, unit: str = "", digits: int = 3) -> str:
     return "missing" if value is None else f"{value:.{digits}f}{unit}"
 
 
-def _max_peak(result: dict) -> float | None:
-    peaks = result.get("peak_torque_nm")
-    return max(peaks.values()) if peaks else None
-
-
 def format_summary(result: dict) -> str:
     """A screenful for people."""
     lines = [
@@ -143,7 +140,7 @@ def format_summary(result: dict) -> str:
         f"  cost of transp. {_fmt(result['cot'])}",
         f"  stride length   {_fmt(result['stride_length_m'], ' m')}"
         f"  at {_fmt(result['stride_frequency_hz'], ' Hz', 2)}",
-        f"  peak torque     {_fmt(_max_peak(result), ' N m', 2)} (largest joint)",
+        f"  peak torque     {_fmt(result['peak_leg_torque_nm'], ' N m', 2)} (largest leg motor)",
         f"  rear-front lag  {_fmt(result['pair_phase_lag_deg'], ' deg', 0)}"
         "  (bound: pairs alternate, far from 0)",
         f"  falls           {result['falls']} of {result['trials']}",
