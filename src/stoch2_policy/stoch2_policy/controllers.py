@@ -15,7 +15,7 @@ import numpy as np
 from stoch2_policy.action import JointTargets, joint_targets
 from stoch2_policy.gait import BoundGait
 
-RELEASED_POLICIES = {"spine": "spine_v2.pt", "rigid": "rigid_v2.pt"}
+RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt"}
 """Names of the released policies in stoch2_policy/policies/."""
 
 
