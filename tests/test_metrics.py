@@ -44,3 +44,43 @@ def test_pair_phase_lag_of_antiphase_and_in_phase_signals():
     assert M.pair_phase_lag_deg(front, np.sin(2 * np.pi * 3 * t - np.pi / 2), t) == pytest.approx(
         90.0, abs=2.0)
     assert M.dominant_frequency_hz(front, t) == pytest.approx(3.0, abs=0.1)
+
+
+def test_synthetic_foot_trajectory_gives_known_stride_length_and_frequency():
+    # a foot that touches down every 0.5 s while the body moves at 0.8 m/s: strides of 0.4 m
+    t = np.arange(0, 5.0, 0.01)
+    phase = (t % 0.5) / 0.5
+    z = np.where(phase < 0.4, R.FOOT_RADIUS_M, R.FOOT_RADIUS_M + 0.05 * np.sin(
+        np.pi * (phase - 0.4) / 0.6))
+    x = 0.8 * t
+    stance = M.stance_mask(np.repeat(z[:, None], 4, axis=1))
+    touchdowns = M.touchdown_indices(stance)
+    assert all(len(idx) == 9 for idx in touchdowns)
+    strides = M.stride_lengths_m(np.repeat(x[:, None], 4, axis=1), touchdowns)
+    assert strides == pytest.approx(np.full(len(strides), 0.4), abs=0.011)
+    assert M.stride_frequency_hz(t, touchdowns) == pytest.approx(2.0, abs=0.05)
+
+
+def test_known_torque_trace_gives_known_peak_and_cycle_profile():
+    t = np.arange(0, 4.0, 0.01)
+    torque = np.stack([3.0 * np.sin(2 * np.pi * t), -5.0 * np.ones_like(t)], axis=1)
+    assert M.peak_abs(torque) == pytest.approx([3.0, 5.0], abs=1e-3)
+    starts = np.arange(0, 400, 100)  # cycles of 1 s
+    mean, std = M.cycle_profiles(torque, starts, points=4)
+    assert mean[:, 0] == pytest.approx([0.0, 3.0, 0.0, -3.0], abs=1e-9)
+    assert mean[:, 1] == pytest.approx([-5.0] * 4) and std.max() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_feet_from_kinematics_match_the_simulator():
+    from stoch2_policy.action import joint_targets
+    from stoch2_policy.gait import BoundGait
+    from stoch2_sim.simulator import Simulator
+
+    sim, gait = Simulator(), BoundGait()
+    worst = 0.0
+    for k in range(150):
+        s = sim.step(joint_targets(gait.action(k * 0.01)).position)
+        feet = M.feet_world(s.position[None], s.base_position[None], s.imu_orientation[None])[0]
+        worst = max(worst, np.abs(feet - sim.foot_positions_world()).max())
+    sim.close()
+    assert worst < 0.002
