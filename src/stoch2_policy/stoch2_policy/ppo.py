@@ -17,7 +17,7 @@ class PPOConfig:
     epochs: int = 5
     minibatches: int = 4
     lr: float = 3e-4
-    gamma: float = 0.99
+    gamma: float = 0.995  # 2 s horizon at 100 Hz: a fall 2-3 s ahead must still count
     gae_lambda: float = 0.95
     clip: float = 0.2
     value_coef: float = 0.5

@@ -1,0 +1,122 @@
+"""policy_node: answers each state on /joint_states + /imu/data with one /joint_commands.
+
+    ros2 run stoch2_policy policy_node --ros-args -p controller:=scripted
+
+The command carries the stamp of the state it answers; the controller's time is that
+stamp in sim time (interfaces.ControllerClock), so lockstep runs match in-process ones.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+
+from stoch2_policy.controllers import command, make_controller
+from stoch2_policy.observation import assemble
+from stoch2_sim import interfaces as I
+from stoch2_sim import robot as R
+from stoch2_sim.simulator import SimConfig
+from stoch2_sim.sim_node import qos_profile, read_parameters
+
+DEFAULTS = {
+    "controller": "scripted",  # 'scripted', 'spine', 'rigid' or a policy file
+    "spine_mode": "active",  # must match the sim's spine_mode
+    "control_dt_s": SimConfig().control_dt_s,  # [s] must match the sim's control period
+}
+
+
+def _stamp(msg) -> int:
+    return I.join_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
+
+
+def _ordered(msg: JointState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity, effort of a JointState in MOTOR_JOINTS order (ValueError if absent)."""
+    names = list(msg.name)
+    idx = [names.index(n) for n in R.MOTOR_JOINTS]
+    return tuple(np.asarray(a, dtype=float)[idx] for a in (msg.position, msg.velocity,
+                                                           msg.effort))
+
+
+class PolicyNode(Node):
+    """Thin rclpy shell around a Controller."""
+
+    def __init__(self):
+        super().__init__("policy_node")
+        params = read_parameters(self, DEFAULTS)
+        self.controller = make_controller(params["controller"])
+        self.spine_mode = params["spine_mode"]
+        self.clock = I.ControllerClock(params["control_dt_s"])
+        self.pub = self.create_publisher(JointState, I.JOINT_COMMANDS.name,
+                                         qos_profile(I.JOINT_COMMANDS.qos))
+        self.create_subscription(JointState, I.JOINT_STATES.name, self._on_joints,
+                                 qos_profile(I.JOINT_STATES.qos))
+        self.create_subscription(Imu, I.IMU.name, self._on_imu, qos_profile(I.IMU.qos))
+        self.joints: dict[int, JointState] = {}
+        self.imus: dict[int, Imu] = {}
+        self.last_answered = -1
+        self.answered = 0
+        self.get_logger().info(f"controller {self.controller.name}, spine {self.spine_mode}")
+
+    def _on_joints(self, msg: JointState) -> None:
+        self.joints[_stamp(msg)] = msg
+        self._answer(_stamp(msg))
+
+    def _on_imu(self, msg: Imu) -> None:
+        self.imus[_stamp(msg)] = msg
+        self._answer(_stamp(msg))
+
+    def _answer(self, stamp: int) -> None:
+        if stamp not in self.joints or stamp not in self.imus:
+            return
+        joints, imu = self.joints.pop(stamp), self.imus.pop(stamp)
+        if stamp <= self.last_answered:  # time went back: the sim restarted
+            self.controller.reset()
+        self.last_answered = stamp
+        self._prune(stamp)
+        try:
+            q = imu.orientation
+            obs = assemble(*_ordered(joints), [q.x, q.y, q.z, q.w])
+            targets = command(self.controller, obs, self.clock.seconds(stamp), self.spine_mode)
+        except ValueError as exc:
+            self.get_logger().warning(f"cannot answer state {stamp} ns: {exc}",
+                                      throttle_duration_sec=1.0)
+            return
+        out = JointState(name=list(R.MOTOR_JOINTS), position=targets.position.tolist())
+        out.header.stamp = joints.header.stamp
+        self.pub.publish(out)
+        self.answered += 1
+
+    def _prune(self, stamp: int) -> None:
+        for store in (self.joints, self.imus):
+            for old in [k for k in store if k < stamp]:
+                del store[old]
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point `policy_node`."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PolicyNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f"policy_node: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.get_logger().info(f"answered {node.answered} states")
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,326 @@
+"""The ROS 2 topic contract of the Stoch 2 stack, in one place, and its pure-Python cores.
+
+Topic names, message types, QoS, frame ids and rates (docs/interfaces.md), the command
+checker every driver applies to /joint_commands, the command watchdog, the node
+parameters that map onto SimConfig, and the stamp <-> controller-time conversion.
+No rclpy here: the *_node.py files turn these descriptions into rclpy objects.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections import Counter
+from dataclasses import dataclass, field, fields
+from typing import Literal
+
+import numpy as np
+
+from stoch2_sim import robot as R
+from stoch2_sim.simulator import SimConfig
+
+# --- frames (REP-105) ------------------------------------------------------------------
+ODOM_FRAME = "odom"  # world-fixed, z up, starts at the robot's reset position
+BASE_FRAME = "base_link"  # the URDF root link (spine_link), x forward, y left, z up
+IMU_FRAME = "imu_link"  # coincides with base_link (the simulated IMU sits on the spine link)
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    """A QoS profile described as data (rosbag2's offered_qos_profiles fields)."""
+
+    reliability: str = "reliable"  # 'reliable' or 'best_effort'
+    history: str = "keep_last"  # 'keep_last' or 'keep_all'
+    depth: int = 10  # [messages] kept by keep_last
+    durability: str = "volatile"  # 'volatile' or 'transient_local'
+
+
+STATE_QOS = QosSpec()
+CLOCK_QOS = QosSpec(depth=1)
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One topic of the contract."""
+
+    name: str
+    msg_type: str  # 'pkg/msg/Type'
+    qos: QosSpec
+    publisher: str  # the node that publishes it
+    description: str
+
+
+JOINT_STATES = Topic(
+    "/joint_states", "sensor_msgs/msg/JointState", STATE_QOS, "sim",
+    "the 10 actuated joints in MOTOR_JOINTS order: position [rad], velocity [rad/s], "
+    "effort [N m]; header.stamp = sim time of the state")
+IMU = Topic(
+    "/imu/data", "sensor_msgs/msg/Imu", STATE_QOS, "sim",
+    "orientation (x, y, z, w) of imu_link in odom, angular_velocity [rad/s] and proper "
+    "linear_acceleration [m/s^2] in imu_link; covariances all zero (unknown)")
+JOINT_COMMANDS = Topic(
+    "/joint_commands", "sensor_msgs/msg/JointState", STATE_QOS, "policy",
+    "a command: names + position targets [rad], optional velocity targets [rad/s] "
+    "(empty: zero), effort unused; header.stamp = stamp of the state it answers")
+ODOM = Topic(
+    "/odom", "nav_msgs/msg/Odometry", STATE_QOS, "sim",
+    "ground-truth odom -> base_link pose; twist in base_link (body frame)")
+CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", CLOCK_QOS, "sim",
+              "sim time, one tick per control step")
+
+TOPICS = (JOINT_STATES, IMU, JOINT_COMMANDS, ODOM, CLOCK)
+TOPIC_BY_NAME = {t.name: t for t in TOPICS}
+STATE_TOPICS = (CLOCK, IMU, ODOM, JOINT_STATES)  # published every control step, in this order
+
+
+def state_rate_hz(config: SimConfig = SimConfig()) -> float:
+    """Rate of every state topic and /clock [Hz] (one message per control step)."""
+    return config.control_hz
+
+
+def message_class(msg_type: str):
+    """'pkg/msg/Type' -> the generated Python message class."""
+    pkg, kind, name = msg_type.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+def qos_yaml(qos: QosSpec) -> str:
+    """rosbag2's offered_qos_profiles string for one publisher with this profile."""
+    return ("- history: {h}\n  depth: {d}\n  reliability: {r}\n  durability: {u}\n"
+            "  deadline:\n    sec: 0\n    nsec: 0\n  lifespan:\n    sec: 0\n    nsec: 0\n"
+            "  liveliness: automatic\n  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n"
+            "  avoid_ros_namespace_conventions: false\n").format(
+        h=qos.history, d=qos.depth, r=qos.reliability, u=qos.durability)
+
+
+# --- time ------------------------------------------------------------------------------
+def time_to_stamp_ns(time_s: float) -> int:
+    """Sim time [s] -> header stamp [ns] (rounded to the nanosecond)."""
+    return int(round(time_s * 1e9))
+
+
+def split_stamp(stamp_ns: int) -> tuple[int, int]:
+    """Stamp [ns] -> (sec, nanosec) as builtin_interfaces/Time holds it."""
+    return stamp_ns // 1_000_000_000, stamp_ns % 1_000_000_000
+
+
+def join_stamp(sec: int, nanosec: int) -> int:
+    """builtin_interfaces/Time (sec, nanosec) -> stamp [ns]."""
+    return int(sec) * 1_000_000_000 + int(nanosec)
+
+
+class ControllerClock:
+    """Stamp [ns] -> the controller's time [s], bit-identical to Simulator.time_s.
+
+    Simulator.time_s is a running float sum of control_dt_s, which differs from
+    stamp / 1e9 in the last bits; controllers fed either differ by ~1e-14 s, and the
+    contact dynamics amplify that to 1e-4 rad within seconds. Replaying the sum for
+    stamps on the control grid keeps the ROS graph bit-identical to in-process runs;
+    off-grid stamps map to stamp / 1e9.
+    """
+
+    def __init__(self, control_dt_s: float = SimConfig().control_dt_s):
+        self.control_dt_s = control_dt_s
+        self._dt_ns = time_to_stamp_ns(control_dt_s)
+        self._k, self._t = 0, 0.0
+
+    def seconds(self, stamp_ns: int) -> float:
+        """Controller time of a state stamped `stamp_ns`."""
+        k, rem = divmod(int(stamp_ns), self._dt_ns)
+        if rem or k < 0:
+            return stamp_ns * 1e-9
+        if k < self._k:
+            self._k, self._t = 0, 0.0
+        while self._k < k:
+            self._t += self.control_dt_s
+            self._k += 1
+        return self._t
+
+
+# --- commands --------------------------------------------------------------------------
+REJECT_REASONS = ("nan", "inf", "unknown_joint", "missing_joint", "duplicate_joint",
+                  "wrong_length", "stale_stamp", "future_stamp")
+
+
+@dataclass(frozen=True)
+class Checked:
+    """A command accepted by the checker: targets in MOTOR_JOINTS order."""
+
+    position: np.ndarray  # [rad], clamped to the joint limits
+    velocity: np.ndarray | None  # [rad/s] or None (zero velocity targets)
+    clamped: int  # how many position targets were clamped
+
+
+@dataclass(frozen=True)
+class Rejected:
+    """A command refused by the checker, with one of REJECT_REASONS and details."""
+
+    reason: str
+    detail: str
+
+
+@dataclass(frozen=True)
+class CheckerConfig:
+    """How strict the command checker is about stamps."""
+
+    max_age_ns: int = 0  # [ns] oldest accepted answer behind the newest state (0: exact)
+
+
+class CommandChecker:
+    """Validates /joint_commands: reject bad input, clamp out-of-limit targets, count both."""
+
+    def __init__(self, config: CheckerConfig = CheckerConfig()):
+        self.config = config
+        self.counts: Counter = Counter()
+
+    def check(self, names, positions, velocities, stamp_ns: int,
+              state_stamp_ns: int) -> Checked | Rejected:
+        """One command against the newest published state stamp."""
+        result = self._check(list(names), positions, velocities, stamp_ns, state_stamp_ns)
+        key = result.reason if isinstance(result, Rejected) else "accepted"
+        self.counts[key] += 1
+        if isinstance(result, Checked) and result.clamped:
+            self.counts["clamped"] += 1
+        return result
+
+    def _check(self, names, positions, velocities, stamp_ns, state_stamp_ns):
+        if stamp_ns < state_stamp_ns - self.config.max_age_ns:
+            return Rejected("stale_stamp", f"stamp {stamp_ns} ns answers an old state "
+                                           f"(newest {state_stamp_ns} ns)")
+        if stamp_ns > state_stamp_ns:
+            return Rejected("future_stamp", f"stamp {stamp_ns} ns is newer than the newest "
+                                            f"state {state_stamp_ns} ns")
+        bad = _check_names(names)
+        if bad is not None:
+            return bad
+        pos = np.asarray(positions, dtype=float).ravel()
+        vel = np.asarray(velocities, dtype=float).ravel()
+        if len(pos) != len(names) or len(vel) not in (0, len(names)):
+            return Rejected("wrong_length", f"{len(names)} names, {len(pos)} positions, "
+                                            f"{len(vel)} velocities")
+        bad = _check_finite(pos, vel)
+        if bad is not None:
+            return bad
+        order = [names.index(n) for n in R.MOTOR_JOINTS]
+        target = pos[order]
+        clipped = np.clip(target, R.MOTOR_LOWER_RAD, R.MOTOR_UPPER_RAD)
+        return Checked(clipped, vel[order] if len(vel) else None,
+                       int(np.count_nonzero(clipped != target)))
+
+
+def _check_names(names: list[str]) -> Rejected | None:
+    unknown = sorted(set(names) - set(R.MOTOR_JOINTS))
+    if unknown:
+        return Rejected("unknown_joint", f"unknown joints {unknown}")
+    if len(set(names)) != len(names):
+        return Rejected("duplicate_joint", f"joint names repeat: {names}")
+    missing = [n for n in R.MOTOR_JOINTS if n not in names]
+    if missing:
+        return Rejected("missing_joint", f"missing joints {missing}")
+    return None
+
+
+def _check_finite(pos: np.ndarray, vel: np.ndarray) -> Rejected | None:
+    values = np.concatenate([pos, vel])
+    if np.any(np.isnan(values)):
+        return Rejected("nan", "NaN in the targets")
+    if np.any(np.isinf(values)):
+        return Rejected("inf", "inf in the targets")
+    return None
+
+
+# --- watchdog --------------------------------------------------------------------------
+WatchdogAction = Literal["hold", "damp"]
+
+
+@dataclass(frozen=True)
+class WatchdogConfig:
+    """What the driver does when the commands stop.
+
+    'hold': keep applying the last good targets. 'damp': position target = the measured
+    position, velocity target 0, re-anchored every control step, so the stiffness acts
+    only over one control period and the motors behave as dampers (a zero-stiffness
+    approximation: the Simulator has fixed PD gains).
+    """
+
+    timeout_s: float = 0.5  # [s] wall time without a good command before the watchdog trips
+    action: WatchdogAction = "hold"
+
+
+@dataclass
+class Watchdog:
+    """Trips when no good command arrived within timeout_s; counts trips, reports each once."""
+
+    config: WatchdogConfig = field(default_factory=WatchdogConfig)
+    last_feed_s: float | None = None  # None: not armed yet (no command so far)
+    tripped: bool = False
+    trips: int = 0
+
+    def feed(self, now_s: float) -> None:
+        """A good command arrived at `now_s` (wall seconds)."""
+        self.last_feed_s = now_s
+        self.tripped = False
+
+    def poll(self, now_s: float) -> bool:
+        """True exactly when the watchdog trips at this call (log it then, once)."""
+        if self.tripped or self.last_feed_s is None:
+            return False
+        if now_s - self.last_feed_s <= self.config.timeout_s:
+            return False
+        self.tripped = True
+        self.trips += 1
+        return True
+
+    def targets(self, last_good: np.ndarray, measured: np.ndarray) -> np.ndarray:
+        """Position targets while tripped (velocity targets are zero)."""
+        return np.array(last_good if self.config.action == "hold" else measured, dtype=float)
+
+
+# --- node parameters -------------------------------------------------------------------
+Mode = Literal["lockstep", "realtime"]
+
+
+@dataclass(frozen=True)
+class SimNodeSettings:
+    """sim_node parameters beyond SimConfig."""
+
+    mode: Mode = "lockstep"  # lockstep: step on the command answering t; realtime: wall timer
+    duration_s: float = 0.0  # [s] sim time after which the node exits (0: run until stopped)
+    watchdog_timeout_s: float = WatchdogConfig().timeout_s  # [s] wall
+    watchdog_action: WatchdogAction = WatchdogConfig().action
+    max_command_age_s: float = 0.05  # [s] realtime: oldest state a command may answer
+    wait_subscribers: int = 1  # lockstep: /joint_states subscriptions before the first step
+    wait_all_topics: bool = False  # lockstep: also wait for a subscriber on every state topic
+    settle_s: float = 0.3  # [s] wall pause after discovery before publishing t = 0
+    log_throttle_s: float = 1.0  # [s] at most one bad-command log line per reason per period
+
+
+def parameter_defaults() -> dict:
+    """Every sim_node parameter with its default (SimConfig fields + SimNodeSettings)."""
+    out = {f.name: getattr(SimConfig(), f.name) for f in fields(SimConfig)}
+    out.update({f.name: getattr(SimNodeSettings(), f.name) for f in fields(SimNodeSettings)})
+    return out
+
+
+def from_parameters(values: dict) -> tuple[SimConfig, SimNodeSettings]:
+    """Parameter values -> (SimConfig, SimNodeSettings); unknown keys raise ValueError."""
+    sim_keys = {f.name for f in fields(SimConfig)}
+    node_keys = {f.name for f in fields(SimNodeSettings)}
+    unknown = set(values) - sim_keys - node_keys
+    if unknown:
+        raise ValueError(f"unknown sim_node parameters {sorted(unknown)}")
+    settings = SimNodeSettings(**{k: v for k, v in values.items() if k in node_keys})
+    if settings.mode not in ("lockstep", "realtime"):
+        raise ValueError(f"mode must be 'lockstep' or 'realtime', got {settings.mode!r}")
+    if settings.watchdog_action not in ("hold", "damp"):
+        raise ValueError(f"watchdog_action must be 'hold' or 'damp', got "
+                         f"{settings.watchdog_action!r}")
+    return SimConfig(**{k: v for k, v in values.items() if k in sim_keys}), settings
+
+
+def to_parameters(config: SimConfig, settings: SimNodeSettings = SimNodeSettings()) -> dict:
+    """The inverse of from_parameters (for writing ros__parameters files)."""
+    out = {f.name: getattr(config, f.name) for f in fields(SimConfig)}
+    out.update({f.name: getattr(settings, f.name) for f in fields(SimNodeSettings)})
+    return {k: (float(v) if isinstance(v, float) and math.isfinite(v) else v)
+            for k, v in out.items()}

@@ -1,0 +1,244 @@
+"""sim_node: the Stoch 2 driver over the PyBullet Simulator (topic contract: interfaces.py).
+
+    ros2 run stoch2_sim sim_node --ros-args --params-file config/demo.yaml
+
+lockstep: publish the state at t, wait for the /joint_commands answering t (same stamp),
+step one control period, repeat (deterministic). realtime: a wall-clock timer at the
+control rate applies the newest good command. Bad commands are rejected or clamped by
+interfaces.CommandChecker, counted and logged rate-limited; a silent policy trips the
+watchdog. Publishes /clock (sim time); exits after duration_s of sim time when set.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+
+from stoch2_sim import interfaces as I
+from stoch2_sim import robot as R
+from stoch2_sim.simulator import SimState, Simulator
+
+
+def qos_profile(spec: I.QosSpec) -> QoSProfile:
+    """interfaces.QosSpec -> rclpy QoSProfile (the one conversion every node uses)."""
+    return QoSProfile(
+        depth=spec.depth,
+        reliability=ReliabilityPolicy.get_from_short_key(spec.reliability),
+        history=HistoryPolicy.get_from_short_key(spec.history),
+        durability=DurabilityPolicy.get_from_short_key(spec.durability))
+
+
+def stamp_msg(stamp_ns: int) -> Time:
+    """Stamp [ns] -> builtin_interfaces/Time."""
+    sec, nanosec = I.split_stamp(stamp_ns)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def joint_state_msg(state: SimState, stamp: Time) -> JointState:
+    """/joint_states message of a state."""
+    msg = JointState(name=list(R.MOTOR_JOINTS), position=state.position.tolist(),
+                     velocity=state.velocity.tolist(), effort=state.effort.tolist())
+    msg.header.stamp = stamp
+    return msg
+
+
+def imu_msg(state: SimState, stamp: Time) -> Imu:
+    """/imu/data message of a state (covariances zero: unknown)."""
+    msg = Imu()
+    msg.header.stamp, msg.header.frame_id = stamp, I.IMU_FRAME
+    o, g, a = state.imu_orientation, state.imu_angular_velocity, state.imu_linear_acceleration
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = map(float, o)
+    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = map(float, g)
+    a_x, a_y, a_z = map(float, a)
+    msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = a_x, a_y, a_z
+    return msg
+
+
+def odom_msg(state: SimState, stamp: Time) -> Odometry:
+    """/odom message: ground-truth odom -> base_link pose, twist in base_link."""
+    msg = Odometry()
+    msg.header.stamp, msg.header.frame_id = stamp, I.ODOM_FRAME
+    msg.child_frame_id = I.BASE_FRAME
+    pose, twist = msg.pose.pose, msg.twist.twist
+    pose.position.x, pose.position.y, pose.position.z = map(float, state.base_position)
+    o = state.imu_orientation
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = map(float, o)
+    twist.linear.x, twist.linear.y, twist.linear.z = map(float, state.base_linear_velocity)
+    twist.angular.x, twist.angular.y, twist.angular.z = map(float, state.base_angular_velocity)
+    return msg
+
+
+def read_parameters(node: Node, defaults: dict) -> dict:
+    """Declare `defaults` as parameters (ints accepted for floats) and read them back."""
+    loose = ParameterDescriptor(dynamic_typing=True)
+    for name, value in defaults.items():
+        node.declare_parameter(name, value, loose)
+    values = {name: node.get_parameter(name).value for name in defaults}
+    return {name: float(v) if isinstance(defaults[name], float) and isinstance(v, int) else v
+            for name, v in values.items()}
+
+
+class SimNode(Node):
+    """Thin rclpy shell: parameters, publishers, the command subscription and timers."""
+
+    def __init__(self):
+        super().__init__("sim_node")
+        self.config, self.settings = I.from_parameters(
+            read_parameters(self, I.parameter_defaults()))
+        self.sim = Simulator(self.config)
+        s = self.settings
+        age_ns = 0 if s.mode == "lockstep" else I.time_to_stamp_ns(s.max_command_age_s)
+        self.checker = I.CommandChecker(I.CheckerConfig(max_age_ns=age_ns))
+        self.watchdog = I.Watchdog(I.WatchdogConfig(s.watchdog_timeout_s, s.watchdog_action))
+        self.pubs = {t.name: self.create_publisher(I.message_class(t.msg_type), t.name,
+                                                   qos_profile(t.qos))
+                     for t in I.STATE_TOPICS}
+        self.sub = self.create_subscription(JointState, I.JOINT_COMMANDS.name, self._on_command,
+                                            qos_profile(I.JOINT_COMMANDS.qos))
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.targets = np.zeros(R.NUM_MOTORS)  # last good position targets
+        self.velocity: np.ndarray | None = None
+        self.stamp_ns = 0
+        self.started = False
+        self.done = False
+        self._ready_since: float | None = None
+        self.steps = 0
+        self.t_start = time.perf_counter()
+        period = self.config.control_dt_s if s.mode == "realtime" else 0.01
+        self.timer = self.create_timer(period, self._on_timer, clock=self.wall)
+        self.get_logger().info(f"{s.mode} at {self.config.control_hz:.0f} Hz, watchdog "
+                               f"{s.watchdog_action} after {s.watchdog_timeout_s} s")
+
+    # --- time and publishing ----------------------------------------------------------
+    def _now_s(self) -> float:
+        return self.wall.now().nanoseconds * 1e-9
+
+    def _publish(self, state: SimState) -> None:
+        self.stamp_ns = I.time_to_stamp_ns(state.time_s)
+        stamp = stamp_msg(self.stamp_ns)
+        self.pubs[I.CLOCK.name].publish(ClockMsg(clock=stamp))
+        self.pubs[I.IMU.name].publish(imu_msg(state, stamp))
+        self.pubs[I.ODOM.name].publish(odom_msg(state, stamp))
+        self.pubs[I.JOINT_STATES.name].publish(joint_state_msg(state, stamp))
+
+    def _step(self, position: np.ndarray, velocity: np.ndarray | None) -> None:
+        state = self.sim.step(position, velocity)
+        self.steps += 1
+        self._publish(state)
+        end = self.settings.duration_s
+        if end > 0 and state.time_s >= end - 0.5 * self.config.control_dt_s:
+            self.done = True
+
+    # --- start-up (lockstep waits for its peers) --------------------------------------
+    def _peers_ready(self) -> bool:
+        s = self.settings
+        if s.mode == "realtime":
+            return True
+        pubs = self.pubs.values() if s.wait_all_topics else []
+        return (self.pubs[I.JOINT_STATES.name].get_subscription_count() >= s.wait_subscribers
+                and self.sub.get_publisher_count() >= 1
+                and all(p.get_subscription_count() >= 1 for p in pubs))
+
+    def _try_start(self) -> None:
+        if not self._peers_ready():
+            self._ready_since = None
+            return
+        now = self._now_s()
+        self._ready_since = self._ready_since or now
+        if self.settings.mode == "lockstep" and now - self._ready_since < self.settings.settle_s:
+            return
+        self.started = True
+        self.t_start = time.perf_counter()
+        self.watchdog.feed(now)
+        self._publish(self.sim.state)
+        self.get_logger().info("peers ready: publishing from t = 0")
+
+    # --- callbacks --------------------------------------------------------------------
+    def _on_timer(self) -> None:
+        if self.done:
+            return
+        if not self.started:
+            self._try_start()
+            return
+        if self.watchdog.poll(self._now_s()):
+            self.get_logger().warning(
+                f"watchdog: no good command for {self.watchdog.config.timeout_s} s, "
+                f"{self.watchdog.config.action} (trip {self.watchdog.trips})")
+        if self.watchdog.tripped:
+            self._step(self.watchdog.targets(self.targets, self.sim.state.position), None)
+        elif self.settings.mode == "realtime":
+            self._step(self.targets, self.velocity)
+
+    def _on_command(self, msg: JointState) -> None:
+        if not self.started or self.done:
+            return
+        stamp = I.join_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        result = self.checker.check(msg.name, msg.position, msg.velocity, stamp, self.stamp_ns)
+        if isinstance(result, I.Rejected):
+            self.get_logger().warning(
+                f"rejected command ({result.reason}): {result.detail}; counts "
+                f"{dict(self.checker.counts)}", throttle_duration_sec=self.settings.log_throttle_s)
+            return
+        if result.clamped:
+            self.get_logger().warning(f"clamped {result.clamped} targets to the joint limits",
+                                      throttle_duration_sec=self.settings.log_throttle_s)
+        self.targets, self.velocity = result.position, result.velocity
+        if self.watchdog.tripped:
+            self.get_logger().info("commands are back: watchdog released")
+        self.watchdog.feed(self._now_s())
+        if self.settings.mode == "lockstep":
+            self._step(self.targets, self.velocity)
+
+    def report(self) -> str:
+        """One line for the log at exit."""
+        wall = time.perf_counter() - self.t_start
+        rate = self.steps / wall if wall > 0 else 0.0
+        return (f"{self.steps} steps to t = {self.sim.state.time_s:.3f} s, {rate:.0f} steps/s "
+                f"wall; commands {dict(self.checker.counts)}; watchdog trips "
+                f"{self.watchdog.trips}")
+
+    def drain(self, timeout_s: float = 2.0) -> None:
+        """Wait until subscribers have acknowledged everything published (reliable QoS)."""
+        for pub in self.pubs.values():
+            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point `sim_node`."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimNode()
+        while rclpy.ok() and not node.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        node.drain()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f"sim_node: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.get_logger().info(node.report())
+            node.sim.close()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
