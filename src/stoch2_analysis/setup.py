@@ -16,5 +16,8 @@ setup(
     maintainer_email="stoch2-maintainers@example.org",
     description="stoch2_analysis of the Stoch 2 stack.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": [
+        "recorder_node = stoch2_analysis.recorder_node:main",
+        "bringup = stoch2_analysis.bringup:main",
+    ]},
 )

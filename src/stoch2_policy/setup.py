@@ -18,5 +18,5 @@ setup(
     maintainer_email="stoch2-maintainers@example.org",
     description="stoch2_policy of the Stoch 2 stack.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["policy_node = stoch2_policy.policy_node:main"]},
 )

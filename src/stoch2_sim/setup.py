@@ -17,5 +17,5 @@ setup(
     maintainer_email="stoch2-maintainers@example.org",
     description="Stoch 2 description, PyBullet simulator and driver node.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["sim_node = stoch2_sim.sim_node:main"]},
 )

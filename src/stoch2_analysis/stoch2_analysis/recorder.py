@@ -217,6 +217,8 @@ def _complete_prefix(data: bytes, name: str) -> tuple[int, str | None]:
         if opcode == Opcode.FOOTER:
             return end, None
         pos = end
+    if pos == len(data):
+        return pos, "no summary section (never finished), every written chunk is complete"
     return pos, f"lost {len(data) - pos} bytes of a record header at the end"
 
 

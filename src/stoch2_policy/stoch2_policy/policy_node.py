@@ -3,7 +3,8 @@
     ros2 run stoch2_policy policy_node --ros-args -p controller:=scripted
 
 The command carries the stamp of the state it answers; the controller's time is that
-stamp in sim time (interfaces.ControllerClock), so lockstep runs match in-process ones.
+stamp in seconds (config.stamp_seconds, as the simulator keeps its own time), so lockstep
+runs match in-process ones bit for bit.
 """
 
 from __future__ import annotations
@@ -12,21 +13,20 @@ import sys
 
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Imu, JointState
 
 from stoch2_policy.controllers import command, make_controller
 from stoch2_policy.observation import assemble
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
-from stoch2_sim.simulator import SimConfig
-from stoch2_sim.sim_node import qos_profile, read_parameters
+from stoch2_sim.config import stamp_seconds
+from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, spin_until_signal
 
 DEFAULTS = {
     "controller": "scripted",  # 'scripted', 'spine', 'rigid' or a policy file
     "spine_mode": "active",  # must match the sim's spine_mode
-    "control_dt_s": SimConfig().control_dt_s,  # [s] must match the sim's control period
 }
 
 
@@ -50,7 +50,6 @@ class PolicyNode(Node):
         params = read_parameters(self, DEFAULTS)
         self.controller = make_controller(params["controller"])
         self.spine_mode = params["spine_mode"]
-        self.clock = I.ControllerClock(params["control_dt_s"])
         self.pub = self.create_publisher(JointState, I.JOINT_COMMANDS.name,
                                          qos_profile(I.JOINT_COMMANDS.qos))
         self.create_subscription(JointState, I.JOINT_STATES.name, self._on_joints,
@@ -81,7 +80,7 @@ class PolicyNode(Node):
         try:
             q = imu.orientation
             obs = assemble(*_ordered(joints), [q.x, q.y, q.z, q.w])
-            targets = command(self.controller, obs, self.clock.seconds(stamp), self.spine_mode)
+            targets = command(self.controller, obs, stamp_seconds(stamp), self.spine_mode)
         except ValueError as exc:
             self.get_logger().warning(f"cannot answer state {stamp} ns: {exc}",
                                       throttle_duration_sec=1.0)
@@ -99,19 +98,17 @@ class PolicyNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point `policy_node`."""
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         node = PolicyNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin_until_signal(node)
     except ValueError as exc:
         print(f"policy_node: error: {exc}", file=sys.stderr)
         return 2
     finally:
         if node is not None:
-            node.get_logger().info(f"answered {node.answered} states")
+            log_final(node, f"answered {node.answered} states")
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()

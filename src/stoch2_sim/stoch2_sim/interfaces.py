@@ -17,7 +17,7 @@ from typing import Literal
 import numpy as np
 
 from stoch2_sim import robot as R
-from stoch2_sim.simulator import SimConfig
+from stoch2_sim.config import SimConfig
 
 # --- frames (REP-105) ------------------------------------------------------------------
 ODOM_FRAME = "odom"  # world-fixed, z up, starts at the robot's reset position
@@ -31,12 +31,12 @@ class QosSpec:
 
     reliability: str = "reliable"  # 'reliable' or 'best_effort'
     history: str = "keep_last"  # 'keep_last' or 'keep_all'
-    depth: int = 10  # [messages] kept by keep_last
+    depth: int = 100  # [messages] kept by keep_last (1 s at 100 Hz: a lagging reader loses none)
     durability: str = "volatile"  # 'volatile' or 'transient_local'
 
 
 STATE_QOS = QosSpec()
-CLOCK_QOS = QosSpec(depth=1)
+CLOCK_QOS = QosSpec()  # reliable too, so a recorder keeps every tick (ClockQoS readers match)
 
 
 @dataclass(frozen=True)
@@ -86,11 +86,11 @@ def message_class(msg_type: str):
 
 def qos_yaml(qos: QosSpec) -> str:
     """rosbag2's offered_qos_profiles string for one publisher with this profile."""
-    return ("- history: {h}\n  depth: {d}\n  reliability: {r}\n  durability: {u}\n"
-            "  deadline:\n    sec: 0\n    nsec: 0\n  lifespan:\n    sec: 0\n    nsec: 0\n"
-            "  liveliness: automatic\n  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n"
-            "  avoid_ros_namespace_conventions: false\n").format(
-        h=qos.history, d=qos.depth, r=qos.reliability, u=qos.durability)
+    zero = "\n    sec: 0\n    nsec: 0\n"
+    return (f"- history: {qos.history}\n  depth: {qos.depth}\n"
+            f"  reliability: {qos.reliability}\n  durability: {qos.durability}\n"
+            f"  deadline:{zero}  lifespan:{zero}  liveliness: automatic\n"
+            f"  liveliness_lease_duration:{zero}  avoid_ros_namespace_conventions: false\n")
 
 
 # --- time ------------------------------------------------------------------------------
@@ -109,35 +109,6 @@ def join_stamp(sec: int, nanosec: int) -> int:
     return int(sec) * 1_000_000_000 + int(nanosec)
 
 
-class ControllerClock:
-    """Stamp [ns] -> the controller's time [s], bit-identical to Simulator.time_s.
-
-    Simulator.time_s is a running float sum of control_dt_s, which differs from
-    stamp / 1e9 in the last bits; controllers fed either differ by ~1e-14 s, and the
-    contact dynamics amplify that to 1e-4 rad within seconds. Replaying the sum for
-    stamps on the control grid keeps the ROS graph bit-identical to in-process runs;
-    off-grid stamps map to stamp / 1e9.
-    """
-
-    def __init__(self, control_dt_s: float = SimConfig().control_dt_s):
-        self.control_dt_s = control_dt_s
-        self._dt_ns = time_to_stamp_ns(control_dt_s)
-        self._k, self._t = 0, 0.0
-
-    def seconds(self, stamp_ns: int) -> float:
-        """Controller time of a state stamped `stamp_ns`."""
-        k, rem = divmod(int(stamp_ns), self._dt_ns)
-        if rem or k < 0:
-            return stamp_ns * 1e-9
-        if k < self._k:
-            self._k, self._t = 0, 0.0
-        while self._k < k:
-            self._t += self.control_dt_s
-            self._k += 1
-        return self._t
-
-
-# --- commands --------------------------------------------------------------------------
 REJECT_REASONS = ("nan", "inf", "unknown_joint", "missing_joint", "duplicate_joint",
                   "wrong_length", "stale_stamp", "future_stamp")
 

@@ -18,33 +18,23 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
+from stoch2_sim.ros_node import (
+    log_final,
+    qos_profile,
+    read_parameters,
+    spin_until_signal,
+    stamp_msg,
+)
 from stoch2_sim.simulator import SimState, Simulator
-
-
-def qos_profile(spec: I.QosSpec) -> QoSProfile:
-    """interfaces.QosSpec -> rclpy QoSProfile (the one conversion every node uses)."""
-    return QoSProfile(
-        depth=spec.depth,
-        reliability=ReliabilityPolicy.get_from_short_key(spec.reliability),
-        history=HistoryPolicy.get_from_short_key(spec.history),
-        durability=DurabilityPolicy.get_from_short_key(spec.durability))
-
-
-def stamp_msg(stamp_ns: int) -> Time:
-    """Stamp [ns] -> builtin_interfaces/Time."""
-    sec, nanosec = I.split_stamp(stamp_ns)
-    return Time(sec=sec, nanosec=nanosec)
 
 
 def joint_state_msg(state: SimState, stamp: Time) -> JointState:
@@ -79,16 +69,6 @@ def odom_msg(state: SimState, stamp: Time) -> Odometry:
     twist.linear.x, twist.linear.y, twist.linear.z = map(float, state.base_linear_velocity)
     twist.angular.x, twist.angular.y, twist.angular.z = map(float, state.base_angular_velocity)
     return msg
-
-
-def read_parameters(node: Node, defaults: dict) -> dict:
-    """Declare `defaults` as parameters (ints accepted for floats) and read them back."""
-    loose = ParameterDescriptor(dynamic_typing=True)
-    for name, value in defaults.items():
-        node.declare_parameter(name, value, loose)
-    values = {name: node.get_parameter(name).value for name in defaults}
-    return {name: float(v) if isinstance(defaults[name], float) and isinstance(v, int) else v
-            for name, v in values.items()}
 
 
 class SimNode(Node):
@@ -175,7 +155,7 @@ class SimNode(Node):
             return
         if self.watchdog.poll(self._now_s()):
             self.get_logger().warning(
-                f"watchdog: no good command for {self.watchdog.config.timeout_s} s, "
+                f"watchdog tripped: no good command for {self.watchdog.config.timeout_s} s, "
                 f"{self.watchdog.config.action} (trip {self.watchdog.trips})")
         if self.watchdog.tripped:
             self._step(self.watchdog.targets(self.targets, self.sim.state.position), None)
@@ -218,21 +198,18 @@ class SimNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point `sim_node`."""
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         node = SimNode()
-        while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-        node.drain()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        if spin_until_signal(node, lambda: node.done) is None:
+            node.drain()
     except ValueError as exc:
         print(f"sim_node: error: {exc}", file=sys.stderr)
         return 2
     finally:
         if node is not None:
-            node.get_logger().info(node.report())
+            log_final(node, node.report())
             node.sim.close()
             node.destroy_node()
         if rclpy.ok():

@@ -11,83 +11,19 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
 from stoch2_sim import robot as R
+from stoch2_sim.config import SimConfig, SimState, SpineMode, stamp_seconds, validate_targets
 from stoch2_sim.description import closure_pivots, urdf_path
 
-SpineMode = Literal["active", "rigid"]
-
-
-@dataclass(frozen=True)
-class SimConfig:
-    """Settings of the simulator; the defaults are the measured choice (docs/robot.md)."""
-
-    physics_dt_s: float = 0.002  # [s] physics step
-    control_dt_s: float = 0.01  # [s] control period (100 Hz)
-    solver_iterations: int = 40  # constraint solver iterations per physics step
-    erp: float = 0.8  # global error reduction parameter (tightens the loop closures)
-    kp: float = 40.0  # [N m/rad] leg motor PD stiffness
-    kd: float = 0.3  # [N m s/rad] leg motor PD damping
-    spine_kp: float = 100.0  # [N m/rad] spine motor PD stiffness
-    spine_kd: float = 0.3  # [N m s/rad] spine motor PD damping
-    torque_limit_nm: float = R.TORQUE_LIMIT_NM  # [N m] per motor
-    friction: float = 0.6  # foot-ground friction coefficient
-    spine_mode: SpineMode = "active"  # "rigid" locks both spine joints at 0
-    seed: int = 0  # seeds the start-pose noise and any randomisation
-    start_height_m: float = 0.27  # [m] spine-link height at reset
-    start_noise_rad: float = 0.0  # [rad] uniform noise on the start pitch (0: exact)
-    closure_max_force_n: float = 200.0  # [N] loop-closure constraint strength
-    gui: bool = False  # open PyBullet's window (only when no client is injected)
-    urdf: str = ""  # URDF path; empty: the installed / source-tree urdf/stoch2.urdf
-
-    @property
-    def substeps(self) -> int:
-        """Physics steps per control step."""
-        return max(1, round(self.control_dt_s / self.physics_dt_s))
-
-    @property
-    def control_hz(self) -> float:
-        """Control rate [Hz]."""
-        return 1.0 / self.control_dt_s
-
-
-@dataclass(frozen=True)
-class SimState:
-    """One control step's measurements; joint arrays follow robot.MOTOR_JOINTS."""
-
-    time_s: float
-    position: np.ndarray  # [rad]
-    velocity: np.ndarray  # [rad/s]
-    effort: np.ndarray  # [N m] applied in the last physics substep
-    imu_orientation: np.ndarray  # (x, y, z, w), spine link in the world
-    imu_angular_velocity: np.ndarray  # [rad/s] body frame
-    imu_linear_acceleration: np.ndarray  # [m/s^2] body frame, proper (reads +g up at rest)
-    base_position: np.ndarray  # [m] world
-    base_linear_velocity: np.ndarray  # [m/s] body frame
-    base_angular_velocity: np.ndarray  # [rad/s] body frame
-    foot_contacts: np.ndarray  # bool per leg in robot.LEGS
-    energy_j: float  # sum |tau * omega| dt over the last control period, all motors
-    positive_work_j: float  # sum max(tau * omega, 0) dt over the last control period
-    clamped: int = 0  # targets clamped to the joint limits in this step
-    extra: dict = field(default_factory=dict)
-
-
-def validate_targets(name: str, values, length: int = R.NUM_MOTORS) -> np.ndarray:
-    """Return `values` as a float array or raise ValueError naming the field."""
-    arr = np.asarray(values, dtype=float)
-    if arr.shape != (length,):
-        raise ValueError(f"{name}: expected {length} values, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: values must be finite, got {arr.tolist()}")
-    return arr
-
+__all__ = ["SimConfig", "SimState", "SpineMode", "Simulator", "stamp_seconds",
+           "validate_targets", "with_overrides"]
 
 @contextlib.contextmanager
 def _c_stdout_to_stderr():
@@ -194,6 +130,7 @@ class Simulator:
         if self.config.spine_mode == "rigid":
             p.setJointMotorControlArray(self.body, self._spine_ids, p.POSITION_CONTROL,
                                         targetPositions=[0.0, 0.0], forces=[200.0, 200.0])
+        self.steps = 0
         self.time_s = 0.0
         self._effort = np.zeros(R.NUM_MOTORS)
         self._prev_lin_vel = np.zeros(3)
@@ -228,7 +165,8 @@ class Simulator:
             energy += float(np.abs(power).sum()) * dt
             work += float(np.clip(power, 0.0, None).sum()) * dt
         self._effort[self._pd_slots] = tau
-        self.time_s += self.config.control_dt_s
+        self.steps += 1
+        self.time_s = stamp_seconds(self.steps * self.config.control_dt_ns)
         self.state = self._measure(energy, work, n_clamped)
         return self.state
 

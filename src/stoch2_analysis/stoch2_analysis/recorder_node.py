@@ -1,0 +1,86 @@
+"""recorder_node: records topics into a rosbag2-layout MCAP bag (stoch2_analysis.recorder).
+
+    ros2 run stoch2_analysis recorder_node --ros-args -p out:=runs/latest/bag
+
+Raw subscriptions hand over the serialized CDR bytes, written as they are (no decoding on
+the hot path). Chunks are flushed every flush_period_s so that a killed recorder loses at
+most the last one; SIGINT or SIGTERM finalises the bag (summary + metadata.yaml).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import rclpy
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from stoch2_analysis.recorder import BagWriter
+from stoch2_sim import interfaces as I
+from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, spin_until_signal
+
+DEFAULTS = {
+    "out": "bag",  # bag directory (must not exist or be empty)
+    "topics": [t.name for t in I.TOPICS],  # contract topics, or 'name=pkg/msg/Type'
+    "flush_period_s": 1.0,  # [s] wall time between chunk flushes
+    "compression": "zstd",  # 'zstd' or 'lz4'
+}
+
+
+def parse_topic(entry: str) -> I.Topic:
+    """'name' of a contract topic, or 'name=pkg/msg/Type' -> its Topic."""
+    name, _, msg_type = entry.partition("=")
+    if msg_type:
+        return I.Topic(name, msg_type, I.STATE_QOS, "?", "recorded as configured")
+    if name not in I.TOPIC_BY_NAME:
+        raise ValueError(f"topic {name} is not in the contract: give it as {name}=pkg/msg/Type")
+    return I.TOPIC_BY_NAME[name]
+
+
+class RecorderNode(Node):
+    """Thin rclpy shell around a BagWriter."""
+
+    def __init__(self):
+        super().__init__("recorder_node")
+        params = read_parameters(self, DEFAULTS)
+        topics = [parse_topic(t) for t in params["topics"]]
+        self.writer = BagWriter(params["out"], compression=params["compression"])
+        for t in topics:
+            self.writer.add_topic(t.name, t.msg_type, t.qos)
+            self.create_subscription(I.message_class(t.msg_type), t.name, self._writer_for(t.name),
+                                     qos_profile(t.qos), raw=True)
+        self.create_timer(params["flush_period_s"], self.writer.flush)
+        self.get_logger().info(f"recording {[t.name for t in topics]} to {params['out']}")
+
+    def _writer_for(self, topic: str):
+        def on_message(data: bytes) -> None:
+            self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+        return on_message
+
+    def counts(self) -> dict[str, int]:
+        """Messages written per topic."""
+        return {k: t.count for k, t in self.writer.topics.items()}
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point `recorder_node`: record until SIGINT or SIGTERM."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = RecorderNode()
+        spin_until_signal(node)
+    except ValueError as exc:  # BagError included
+        print(f"recorder_node: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.writer.finish()
+            log_final(node, f"bag finished: {node.counts()}")
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

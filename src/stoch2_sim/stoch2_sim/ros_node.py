@@ -1,0 +1,61 @@
+"""rclpy helpers shared by every node of the stack (QoS, stamps, parameters, signals)."""
+
+from __future__ import annotations
+
+import signal
+import sys
+
+import rclpy
+from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from stoch2_sim import interfaces as I
+
+
+def qos_profile(spec: I.QosSpec) -> QoSProfile:
+    """interfaces.QosSpec -> rclpy QoSProfile (the one conversion every node uses)."""
+    return QoSProfile(
+        depth=spec.depth,
+        reliability=ReliabilityPolicy.get_from_short_key(spec.reliability),
+        history=HistoryPolicy.get_from_short_key(spec.history),
+        durability=DurabilityPolicy.get_from_short_key(spec.durability))
+
+
+def stamp_msg(stamp_ns: int) -> Time:
+    """Stamp [ns] -> builtin_interfaces/Time."""
+    sec, nanosec = I.split_stamp(stamp_ns)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def spin_until_signal(node: Node, done=lambda: False) -> int | None:
+    """Spin until SIGINT/SIGTERM or done(); returns the signal number, if any.
+
+    Call after rclpy.init(signal_handler_options=SignalHandlerOptions.NO), so that a
+    signal never lands inside a callback and the node can finish cleanly.
+    """
+    caught: list[int] = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: caught.append(signum))
+    while not caught and not done() and rclpy.ok():
+        rclpy.spin_once(node, timeout_sec=0.05)
+    return caught[0] if caught else None
+
+
+def log_final(node: Node, text: str) -> None:
+    """Log at exit: through rclpy while the context lives, else to stderr."""
+    if rclpy.ok():
+        node.get_logger().info(text)
+    else:
+        print(f"[{node.get_name()}] {text}", file=sys.stderr)
+
+
+def read_parameters(node: Node, defaults: dict) -> dict:
+    """Declare `defaults` as parameters (ints accepted for floats) and read them back."""
+    loose = ParameterDescriptor(dynamic_typing=True)
+    for name, value in defaults.items():
+        node.declare_parameter(name, value, loose)
+    values = {name: node.get_parameter(name).value for name in defaults}
+    return {name: float(v) if isinstance(defaults[name], float) and isinstance(v, int) else v
+            for name, v in values.items()}

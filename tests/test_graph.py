@@ -1,0 +1,120 @@
+"""The node graph as real processes over DDS on loopback: bag contents and lockstep parity."""
+
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+
+from stoch2_analysis import bringup
+from stoch2_analysis.bag import read_trace
+from stoch2_analysis.evaluate import EvalConfig, run_trial, summarize
+from stoch2_analysis.recorder import read_bag
+from stoch2_policy.controllers import make_controller
+from stoch2_sim import interfaces as I
+from stoch2_sim import robot as R
+
+SECONDS = 5.0  # [s] sim time (>= 2 s for the graph checks, 5 s for parity)
+STEPS = round(SECONDS / 0.01)
+
+
+def graph_config(path) -> str:
+    """ros__parameters for the three nodes, the sim matching EvalConfig().sim_config(0)."""
+    settings = I.SimNodeSettings(mode="lockstep", duration_s=SECONDS, watchdog_timeout_s=30.0,
+                                 wait_subscribers=2, wait_all_topics=True)
+    params = {
+        "sim_node": {"ros__parameters": I.to_parameters(EvalConfig().sim_config(0), settings)},
+        "policy_node": {"ros__parameters": {"controller": "scripted", "spine_mode": "active"}},
+        "recorder_node": {"ros__parameters": {"topics": [t.name for t in I.TOPICS]}},
+    }
+    path.write_text(yaml.safe_dump(params))
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def graph(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("graph")
+    config = bringup.BringupConfig(config=graph_config(tmp / "graph.yaml"), out=str(tmp / "bag"),
+                                   duration_s=SECONDS, log_dir=str(tmp / "logs"),
+                                   wall_limit_s=60.0)
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    codes = bringup.run(config, env)
+    logs = {p.stem: p.read_text() for p in (tmp / "logs").iterdir()}
+    return {"codes": codes, "bag": tmp / "bag", "logs": logs, "topics": read_bag(tmp / "bag")}
+
+
+def _stamps(items) -> list[int]:
+    key = "clock" if hasattr(items[0][1], "clock") else "header"
+    if key == "clock":
+        return [I.join_stamp(m.clock.sec, m.clock.nanosec) for _, m in items]
+    return [I.join_stamp(m.header.stamp.sec, m.header.stamp.nanosec) for _, m in items]
+
+
+def test_nodes_exit_cleanly_and_leave_a_bag(graph):
+    assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
+    assert (graph["bag"] / "metadata.yaml").is_file()
+    assert f"{STEPS} steps" in graph["logs"]["sim"] and "'accepted': 500" in graph["logs"]["sim"]
+
+
+def test_every_contract_topic_is_recorded_with_its_type_and_count(graph):
+    topics = graph["topics"]
+    assert set(topics) == {t.name for t in I.TOPICS}
+    for name in ("/joint_states", "/imu/data", "/odom", "/clock"):
+        assert len(topics[name]) == STEPS + 1, name  # t = 0 .. SECONDS
+    assert STEPS <= len(topics["/joint_commands"]) <= STEPS + 1
+    mcap = next(graph["bag"].glob("*.mcap"))
+    with open(mcap, "rb") as f:
+        summary = make_reader(f).get_summary()
+    types = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    assert types == {t.name: t.msg_type for t in I.TOPICS}
+
+
+def test_messages_follow_the_contract(graph):
+    topics = graph["topics"]
+    stamps = _stamps(topics["/joint_states"])
+    assert stamps == [k * 10_000_000 for k in range(STEPS + 1)]
+    for name in ("/imu/data", "/odom", "/clock"):
+        assert _stamps(topics[name]) == stamps, name
+    assert set(_stamps(topics["/joint_commands"])) <= set(stamps)
+    js = topics["/joint_states"][-1][1]
+    assert list(js.name) == list(R.MOTOR_JOINTS)
+    assert len(js.position) == len(js.velocity) == len(js.effort) == R.NUM_MOTORS
+    imu, odom = topics["/imu/data"][-1][1], topics["/odom"][-1][1]
+    assert imu.header.frame_id == I.IMU_FRAME
+    assert (odom.header.frame_id, odom.child_frame_id) == (I.ODOM_FRAME, I.BASE_FRAME)
+    cmd = topics["/joint_commands"][0][1]
+    assert list(cmd.name) == list(R.MOTOR_JOINTS) and len(cmd.position) == R.NUM_MOTORS
+
+
+def test_lockstep_graph_matches_in_process_run_trial(graph):
+    bag = read_trace(graph["bag"])
+    ref = run_trial(EvalConfig().sim_config(0), make_controller("scripted"), SECONDS)
+    assert bag.position.shape == ref.position.shape == (STEPS + 1, R.NUM_MOTORS)
+    err_q = float(np.abs(bag.position - ref.position).max())
+    err_x = float(np.abs(bag.base_position[:, 0] - ref.base_position[:, 0]).max())
+    print(f"parity over {SECONDS} s: max |dq| {err_q:.3g} rad, max |dx| {err_x:.3g} m")
+    assert err_q <= 1e-9 and err_x <= 1e-9
+    assert summarize(bag)["distance_m"] == pytest.approx(summarize(ref)["distance_m"], abs=1e-9)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
+    out = tmp_path / "bag"
+    cmd = bringup.node_command("stoch2_analysis.recorder_node",
+                               bringup.BringupConfig(config=graph_config(tmp_path / "g.yaml"),
+                                                     out=str(out)))
+    proc = subprocess.Popen(cmd, env=bringup.child_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 30
+    while not list(out.glob("*.mcap")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(sig)
+    output = proc.communicate(timeout=15)[0]
+    assert proc.returncode == 0, output
+    assert (out / "metadata.yaml").is_file() and "bag finished" in output
+    assert set(read_bag(out)) == {t.name for t in I.TOPICS}
