@@ -1,22 +1,80 @@
-"""`make demo`: the scripted bound with the active spine for 10 s, summarised on screen."""
+"""`make demo`: the node graph in lockstep for 10 s of sim time, a bag, and its summary.
+
+Sim, policy and recorder run as separate processes (stoch2_analysis.bringup) with the
+settings of an in-process evaluation (EvalConfig), so the summary printed here -- the
+analysis of the bag -- can be checked against `python -m stoch2_analysis.evaluate`.
+"""
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 from pathlib import Path
 
-from stoch2_analysis.evaluate import EvalConfig, evaluate, format_summary
+import yaml
+
+from stoch2_analysis import bringup
+from stoch2_analysis.bag import read_trace
+from stoch2_analysis.evaluate import EvalConfig, aggregate, format_summary, summarize
+from stoch2_analysis.recorder import read_bag
+from stoch2_sim import interfaces as I
+
+DEFAULT_CONTROLLER = "scripted"
 
 
-def main(out_dir: str = "runs/latest") -> None:
-    """Run the demo and write runs/latest/summary.json."""
-    result = evaluate(EvalConfig(controller="scripted", spine="active", seconds=10.0))
-    out = Path(out_dir)
+def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict:
+    """The bring-up's ros__parameters: the template with the evaluation's settings."""
+    params = yaml.safe_load(template.read_text())
+    sim = params["sim_node"]["ros__parameters"]
+    settings = I.from_parameters(sim)[1]
+    sim.update(I.to_parameters(config.sim_config(0), settings))
+    sim["duration_s"] = float(seconds)
+    params["policy_node"]["ros__parameters"].update(controller=config.controller,
+                                                    spine_mode=config.spine)
+    return params
+
+
+def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
+    """Bring the graph up, record, and summarise the bag; returns the summary."""
     out.mkdir(parents=True, exist_ok=True)
+    params_path = out / "params.yaml"
+    params_path.write_text(yaml.safe_dump(graph_parameters(config, template, config.seconds)))
+    bag = out / "bag"
+    codes = bringup.run(bringup.BringupConfig(config=str(params_path), out=str(bag),
+                                              duration_s=config.seconds,
+                                              log_dir=str(out / "logs")))
+    if any(codes.values()):
+        raise RuntimeError(f"a node failed: exit codes {codes}; logs in {out / 'logs'}")
+    result = aggregate([summarize(read_trace(bag))], config)
+    result["source"] = f"bag {bag}"
+    result["topic_counts"] = {t: len(m) for t, m in read_bag(bag).items()}
     (out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    """CLI entry point."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--controller", default=DEFAULT_CONTROLLER)
+    ap.add_argument("--spine", choices=("active", "rigid"), default="active")
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--config", type=Path, default=Path("config/demo.yaml"))
+    ap.add_argument("--out", type=Path, default=Path("runs/latest"))
+    a = ap.parse_args(argv)
+    config = EvalConfig(controller=a.controller, spine=a.spine, seconds=a.seconds)
+    print(f"demo: sim, policy ({a.controller}) and recorder in lockstep for {a.seconds} s ...",
+          flush=True)
+    try:
+        result = run_demo(config, a.out, a.config)
+    except (RuntimeError, ValueError, OSError) as exc:
+        print(f"demo: {exc}", file=sys.stderr)
+        return 1
     print(format_summary(result))
-    print(f"wrote {out / 'summary.json'}")
+    print(f"  bag             {a.out / 'bag'}  {result['topic_counts']}")
+    print(f"wrote {a.out / 'summary.json'}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
