@@ -11,8 +11,8 @@ import sys
 
 import numpy as np
 
-from stoch2_analysis.evaluate import summarize
 from stoch2_analysis.recorder import BagError, read_bag
+from stoch2_analysis.summary import summarize
 from stoch2_analysis.trace import Trace
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R

@@ -9,15 +9,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 from pathlib import Path
 
 import yaml
 
 from stoch2_analysis import bringup
+from stoch2_analysis.analyze import SETTINGS_FILE
 from stoch2_analysis.bag import read_trace
-from stoch2_analysis.evaluate import EvalConfig, aggregate, format_summary, summarize
+from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.recorder import read_bag
+from stoch2_analysis.summary import aggregate, format_summary, summarize
 from stoch2_sim import interfaces as I
 
 DEFAULT_CONTROLLER = "scripted"
@@ -44,6 +47,7 @@ def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
     codes = bringup.run(bringup.BringupConfig(config=str(params_path), out=str(bag),
                                               duration_s=config.seconds,
                                               log_dir=str(out / "logs")))
+    shutil.copy(params_path, bag / SETTINGS_FILE)
     if any(codes.values()):
         raise RuntimeError(f"a node failed: exit codes {codes}; logs in {out / 'logs'}")
     result = aggregate([summarize(read_trace(bag))], config)
