@@ -51,12 +51,28 @@ def _aligned(topic_items: list | None, stamps: list[int], convert) -> np.ndarray
     return np.array([convert(by_stamp[s]) for s in stamps])
 
 
+def _common_stamps(topics: dict[str, list], joints: list) -> list[int]:
+    """Joint-state stamps that every other state topic present in the bag also has.
+
+    A bag cut short (killed recorder) loses each topic's tail at a different message;
+    the trace keeps the stretch all of them cover.
+    """
+    stamps = [s for s, _ in joints]
+    for topic in (I.IMU.name, I.ODOM.name):
+        if topics.get(topic):
+            have = set(_by_stamp(topics[topic]))
+            stamps = [s for s in stamps if s in have]
+    return stamps
+
+
 def trace_from_messages(topics: dict[str, list]) -> Trace:
     """read_bag output -> Trace on the /joint_states stamps (one sample per state)."""
     joints = sorted(_by_stamp(topics.get(I.JOINT_STATES.name, [])).items())
     if not joints:
         raise BagError(f"bag has no {I.JOINT_STATES.name} messages")
-    stamps = [s for s, _ in joints]
+    stamps = _common_stamps(topics, joints)
+    keep = set(stamps)
+    joints = [(s, m) for s, m in joints if s in keep]
     position, velocity, effort = _joint_arrays([m for _, m in joints])
     orientation = _aligned(topics.get(I.IMU.name), stamps, lambda m: _quat(m.orientation))
     odom = topics.get(I.ODOM.name)
