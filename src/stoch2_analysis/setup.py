@@ -19,5 +19,6 @@ setup(
     entry_points={"console_scripts": [
         "recorder_node = stoch2_analysis.recorder_node:main",
         "bringup = stoch2_analysis.bringup:main",
+        "replay_node = stoch2_analysis.replay_node:main",
     ]},
 )

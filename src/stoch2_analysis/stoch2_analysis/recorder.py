@@ -272,6 +272,29 @@ def read_mcap(source: str | Path | BinaryIO, name: str | None = None) -> dict[st
     return out
 
 
+def read_raw(source: str | Path) -> tuple[dict[str, str], list[tuple[int, str, bytes]]]:
+    """A bag -> ({topic: message type}, [(log_time_ns, topic, CDR bytes)] in log-time order).
+
+    No decoding: what a replay republishes byte for byte.
+    """
+    types: dict[str, str] = {}
+    messages: list[tuple[int, str, bytes]] = []
+    for f in bag_files(source):
+        schemas: dict[int, Schema] = {}
+        channels: dict[int, Channel] = {}
+        for record in _records(Path(f).read_bytes(), str(f)):
+            if isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+                types[record.topic] = schemas[record.schema_id].name
+            elif isinstance(record, Message):
+                messages.append((record.log_time, channels[record.channel_id].topic,
+                                 bytes(record.data)))
+    messages.sort(key=lambda m: m[0])
+    return types, messages
+
+
 def bag_files(path: str | Path) -> list[Path]:
     """The MCAP files of a bag directory (from metadata.yaml, else *.mcap) or a file itself."""
     path = Path(path)

@@ -1,0 +1,87 @@
+"""replay_node: republish a bag's topics with the recorded timing, like `ros2 bag play`.
+
+    python -m stoch2_analysis.replay_node --ros-args -p bag:=runs/latest/bag -p rate:=1.0
+
+Messages go out byte for byte as recorded (no decode), on the contract's QoS; the bag's
+/clock goes out too, so nodes with use_sim_time follow the log.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from stoch2_analysis.recorder import BagError, read_raw
+from stoch2_analysis.replay import ReplayConfig, schedule
+from stoch2_sim import interfaces as I
+from stoch2_sim.ros_node import log_final, qos_profile, read_parameters
+
+DEFAULTS = {"bag": "", "rate": 1.0, "start_offset_s": 0.0, "loop": False, "topics": [""],
+            "wait_subscribers_s": 2.0}
+
+
+class ReplayNode(Node):
+    """Publishers for the bag's topics and the playback loop."""
+
+    def __init__(self):
+        super().__init__("replay_node")
+        p = read_parameters(self, DEFAULTS)
+        self.config = ReplayConfig(bag=p["bag"], rate=p["rate"],
+                                   start_offset_s=p["start_offset_s"], loop=p["loop"],
+                                   topics=tuple(t for t in p["topics"] if t))
+        types, self.messages = read_raw(self.config.bag)
+        self.pubs = {topic: self.create_publisher(
+            I.message_class(kind), topic,
+            qos_profile(I.TOPIC_BY_NAME[topic].qos if topic in I.TOPIC_BY_NAME
+                        else I.STATE_QOS)) for topic, kind in types.items()}
+        self.wait_s = p["wait_subscribers_s"]
+        self.published = 0
+
+    def _wait_for_subscribers(self) -> None:
+        deadline = time.monotonic() + self.wait_s
+        while time.monotonic() < deadline and not all(
+                pub.get_subscription_count() for pub in self.pubs.values()):
+            rclpy.spin_once(self, timeout_sec=0.05)
+
+    def play(self) -> None:
+        """Publish every scheduled message at its time (wall clock, scaled by the rate)."""
+        self._wait_for_subscribers()
+        start, last = time.monotonic(), 0.0
+        for at, topic, data in schedule(self.messages, self.config):
+            if at < last:  # a new loop pass
+                start = time.monotonic()
+            last = at
+            delay = start + at - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            self.pubs[topic].publish(data)
+            self.published += 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: play, then exit (or loop until Ctrl-C)."""
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = ReplayNode()
+    except (BagError, OSError, ValueError) as exc:
+        print(f"replay_node: {exc}", file=sys.stderr)
+        rclpy.shutdown()
+        return 2
+    try:
+        node.play()
+        time.sleep(0.5)  # let reliable deliveries finish before the publishers go
+    except KeyboardInterrupt:
+        pass
+    log_final(node, f"published {node.published} messages")
+    node.destroy_node()
+    if rclpy.ok():
+        rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
