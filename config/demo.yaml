@@ -28,10 +28,12 @@ sim_node:
     wait_all_topics: true     # and the recorder on every state topic
     settle_s: 0.3             # [s] wall
     log_throttle_s: 1.0       # [s]
+    stats_file: ""            # JSON with loop timing and counts at exit (empty: none)
 policy_node:
   ros__parameters:
     controller: scripted      # scripted, spine, rigid or a policy file
     spine_mode: active
+    stats_file: ""
 recorder_node:
   ros__parameters:
     topics: ["/joint_states", "/imu/data", "/joint_commands", "/odom", "/clock"]

@@ -104,7 +104,92 @@ def bench_train(steps_per_env: int = 1500) -> dict:
     }
 
 
-SECTIONS = {"sim": bench_sim, "train": bench_train}
+def _pingpong(count: int = 3000) -> float:
+    """Round trips per second of a bare rclpy request/response loop between two processes."""
+    import subprocess
+    import sys
+
+    from stoch2_analysis.bringup import child_env
+
+    env = child_env()
+    echo = subprocess.Popen([sys.executable, "-m", "stoch2_analysis.pingpong_node", "echo"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        out = subprocess.run([sys.executable, "-m", "stoch2_analysis.pingpong_node", "ping",
+                              str(count)], env=env, capture_output=True, text=True, check=True,
+                             timeout=120)
+    finally:
+        echo.terminate()
+        echo.wait(timeout=10)
+    return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
+
+
+def _graph_run(mode: str, seconds: float, folder: Path) -> dict:
+    """Sim, policy (scripted) and recorder for `seconds`; the nodes' stats and the bag."""
+    import yaml
+
+    from stoch2_analysis import bringup
+    from stoch2_analysis.demo import graph_parameters
+    from stoch2_analysis.evaluate import EvalConfig
+    from stoch2_analysis.recorder import read_raw
+
+    folder.mkdir(parents=True, exist_ok=True)
+    params = graph_parameters(EvalConfig(), Path("config/demo.yaml"), seconds)
+    params["sim_node"]["ros__parameters"].update(
+        mode=mode, watchdog_timeout_s=30.0, stats_file=str(folder / "sim_stats.json"))
+    params["policy_node"]["ros__parameters"]["stats_file"] = str(folder / "policy_stats.json")
+    (folder / "params.yaml").write_text(yaml.safe_dump(params))
+    bag = folder / "bag"
+    codes = bringup.run(bringup.BringupConfig(config=str(folder / "params.yaml"), out=str(bag),
+                                              duration_s=seconds, log_dir=str(folder / "logs")))
+    if any(codes.values()):
+        raise RuntimeError(f"graph run failed: {codes}, logs in {folder / 'logs'}")
+    sim = json.loads((folder / "sim_stats.json").read_text())
+    published = sim["published"] + json.loads((folder / "policy_stats.json").read_text())[
+        "published"]
+    recorded = len(read_raw(bag)[1])
+    return {"sim": sim, "published": published, "recorded": recorded, "bag": bag}
+
+
+def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0) -> dict:
+    """Round trip, lockstep and realtime loops of the node graph, and the recorder."""
+    import tempfile
+
+    from stoch2_analysis.bag import read_trace
+    from stoch2_analysis.summary import summarize
+
+    folder = Path(tempfile.mkdtemp(prefix="stoch2-bench-"))
+    pingpong = _pingpong()
+    lockstep = _graph_run("lockstep", lockstep_s, folder / "lockstep")
+    realtime = _graph_run("realtime", realtime_s, folder / "realtime")
+    t0 = time.perf_counter()
+    summarize(read_trace(realtime["bag"]))
+    analysis_s = time.perf_counter() - t0
+    return {
+        "graph.pingpong_per_s": round(pingpong, 1),
+        "graph.lockstep_steps_per_s": round(lockstep["sim"]["steps_per_s"], 1),
+        "graph.realtime_on_time_fraction": round(realtime["sim"]["on_time_fraction"], 5),
+        "graph.latency_ms_p50": round(realtime["sim"]["latency_ms_p50"], 3),
+        "graph.latency_ms_p99": round(realtime["sim"]["latency_ms_p99"], 3),
+        "recorder.messages": realtime["recorded"],
+        "recorder.lost_messages": realtime["published"] - realtime["recorded"],
+        "recorder.lockstep_lost_messages": lockstep["published"] - lockstep["recorded"],
+        "analysis.seconds_per_60s_bag": round(analysis_s * 60.0 / realtime_s, 3),
+    }
+
+
+def derived(results: dict) -> dict:
+    """Ratios between sections of the same run."""
+    out = {}
+    if {"graph.pingpong_per_s", "sim.control_steps_per_s"} <= results.keys():
+        bound = 1.0 / (1.0 / results["graph.pingpong_per_s"]
+                       + 1.0 / results["sim.control_steps_per_s"])
+        out["graph.lockstep_bound_steps_per_s"] = round(bound, 1)
+        out["graph.lockstep_over_bound"] = round(results["graph.lockstep_steps_per_s"] / bound, 3)
+    return out
+
+
+SECTIONS = {"sim": bench_sim, "train": bench_train, "graph": bench_graph}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -120,6 +205,9 @@ def main(argv: list[str] | None = None) -> None:
         results.update(figures)
         for key, value in figures.items():
             print(f"  {key:40s} {value}")
+    for key, value in derived(results).items():
+        results[key] = value
+        print(f"  {key:40s} {value}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2) + "\n")
     print(f"wrote {args.out}")

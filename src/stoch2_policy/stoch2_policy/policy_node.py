@@ -9,7 +9,9 @@ runs match in-process ones bit for bit.
 
 from __future__ import annotations
 
+import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import rclpy
@@ -27,6 +29,7 @@ from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, spin_un
 DEFAULTS = {
     "controller": "scripted",  # 'scripted', 'spine', 'rigid' or a policy file
     "spine_mode": "active",  # must match the sim's spine_mode
+    "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
 }
 
 
@@ -50,6 +53,7 @@ class PolicyNode(Node):
         params = read_parameters(self, DEFAULTS)
         self.controller = make_controller(params["controller"])
         self.spine_mode = params["spine_mode"]
+        self.stats_file = params["stats_file"]
         self.pub = self.create_publisher(JointState, I.JOINT_COMMANDS.name,
                                          qos_profile(I.JOINT_COMMANDS.qos))
         self.create_subscription(JointState, I.JOINT_STATES.name, self._on_joints,
@@ -109,6 +113,8 @@ def main(args: list[str] | None = None) -> int:
     finally:
         if node is not None:
             log_final(node, f"answered {node.answered} states")
+            if node.stats_file:
+                Path(node.stats_file).write_text(json.dumps({"published": node.answered}))
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()

@@ -264,6 +264,7 @@ class SimNodeSettings:
     wait_all_topics: bool = False  # lockstep: also wait for a subscriber on every state topic
     settle_s: float = 0.3  # [s] wall pause after discovery before publishing t = 0
     log_throttle_s: float = 1.0  # [s] at most one bad-command log line per reason per period
+    stats_file: str = ""  # write loop timing and counts here as JSON at exit (empty: don't)
 
 
 def parameter_defaults() -> dict:
@@ -295,3 +296,51 @@ def to_parameters(config: SimConfig, settings: SimNodeSettings = SimNodeSettings
     out.update({f.name: getattr(settings, f.name) for f in fields(SimNodeSettings)})
     return {k: (float(v) if isinstance(v, float) and math.isfinite(v) else v)
             for k, v in out.items()}
+
+
+class LoopStats:
+    """Timing of a driver loop: command latency per state, and realtime punctuality."""
+
+    def __init__(self, period_s: float, keep: int = 1000):
+        self.period_s = period_s
+        self._published: dict[int, float] = {}
+        self._keep = keep
+        self.latencies_s: list[float] = []
+        self.step_times_s: list[float] = []
+
+    def published(self, stamp_ns: int, wall_s: float) -> None:
+        """A state went out at wall time `wall_s`."""
+        self._published[stamp_ns] = wall_s
+        if len(self._published) > self._keep:
+            self._published.pop(next(iter(self._published)))
+
+    def commanded(self, stamp_ns: int, wall_s: float) -> None:
+        """A good command answering `stamp_ns` arrived at `wall_s`."""
+        sent = self._published.pop(stamp_ns, None)
+        if sent is not None:
+            self.latencies_s.append(wall_s - sent)
+
+    def stepped(self, wall_s: float) -> None:
+        """A control step ran at `wall_s`."""
+        self.step_times_s.append(wall_s)
+
+    def on_time_fraction(self) -> float:
+        """Steps within half a period of their slot on the grid from the first step."""
+        t = np.asarray(self.step_times_s)
+        if len(t) < 2:
+            return math.nan
+        slots = t[0] + self.period_s * np.arange(len(t))
+        return float(np.mean(np.abs(t - slots) < 0.5 * self.period_s))
+
+    def summary(self) -> dict:
+        """Figures for the stats file."""
+        lat = np.asarray(self.latencies_s) * 1e3
+        t = self.step_times_s
+        return {
+            "steps": len(t),
+            "steps_per_s": (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 else math.nan,
+            "on_time_fraction": self.on_time_fraction(),
+            "latency_ms_p50": float(np.percentile(lat, 50)) if len(lat) else math.nan,
+            "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,
+            "commands_timed": len(lat),
+        }

@@ -11,8 +11,10 @@ watchdog. Publishes /clock (sim time); exits after duration_s of sim time when s
 
 from __future__ import annotations
 
+import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import rclpy
@@ -92,6 +94,8 @@ class SimNode(Node):
         self.targets = np.zeros(R.NUM_MOTORS)  # last good position targets
         self.velocity: np.ndarray | None = None
         self.stamp_ns = 0
+        self.stats = I.LoopStats(self.config.control_dt_s)
+        self.published = 0
         self.started = False
         self.done = False
         self._ready_since: float | None = None
@@ -113,8 +117,11 @@ class SimNode(Node):
         self.pubs[I.IMU.name].publish(imu_msg(state, stamp))
         self.pubs[I.ODOM.name].publish(odom_msg(state, stamp))
         self.pubs[I.JOINT_STATES.name].publish(joint_state_msg(state, stamp))
+        self.published += len(self.pubs)
+        self.stats.published(self.stamp_ns, time.perf_counter())
 
     def _step(self, position: np.ndarray, velocity: np.ndarray | None) -> None:
+        self.stats.stepped(time.perf_counter())
         state = self.sim.step(position, velocity)
         self.steps += 1
         self._publish(state)
@@ -176,6 +183,7 @@ class SimNode(Node):
             self.get_logger().warning(f"clamped {result.clamped} targets to the joint limits",
                                       throttle_duration_sec=self.settings.log_throttle_s)
         self.targets, self.velocity = result.position, result.velocity
+        self.stats.commanded(stamp, time.perf_counter())
         if self.watchdog.tripped:
             self.get_logger().info("commands are back: watchdog released")
         self.watchdog.feed(self._now_s())
@@ -189,6 +197,15 @@ class SimNode(Node):
         return (f"{self.steps} steps to t = {self.sim.state.time_s:.3f} s, {rate:.0f} steps/s "
                 f"wall; commands {dict(self.checker.counts)}; watchdog trips "
                 f"{self.watchdog.trips}")
+
+    def write_stats(self) -> None:
+        """The loop figures and counts as JSON, when a stats_file is set."""
+        if not self.settings.stats_file:
+            return
+        figures = {**self.stats.summary(), "mode": self.settings.mode,
+                   "published": self.published, "commands": dict(self.checker.counts),
+                   "watchdog_trips": self.watchdog.trips}
+        Path(self.settings.stats_file).write_text(json.dumps(figures, indent=2) + "\n")
 
     def drain(self, timeout_s: float = 2.0) -> None:
         """Wait until subscribers have acknowledged everything published (reliable QoS)."""
@@ -210,6 +227,7 @@ def main(args: list[str] | None = None) -> int:
     finally:
         if node is not None:
             log_final(node, node.report())
+            node.write_stats()
             node.sim.close()
             node.destroy_node()
         if rclpy.ok():
