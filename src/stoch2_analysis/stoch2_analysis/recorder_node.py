@@ -11,13 +11,11 @@ from __future__ import annotations
 
 import sys
 
-import rclpy
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from stoch2_analysis.recorder import BagWriter
 from stoch2_sim import interfaces as I
-from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, spin_until_signal
+from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
 
 DEFAULTS = {
     "out": "bag",  # bag directory (must not exist or be empty)
@@ -61,25 +59,15 @@ class RecorderNode(Node):
         """Messages written per topic."""
         return {k: t.count for k, t in self.writer.topics.items()}
 
+    def finish(self) -> None:
+        """At exit: finalise the bag (idempotent) and log what it holds."""
+        self.writer.finish()
+        log_final(self, f"bag finished: {self.counts()}")
+
 
 def main(args: list[str] | None = None) -> int:
     """Entry point `recorder_node`: record until SIGINT or SIGTERM."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
-        node = RecorderNode()
-        spin_until_signal(node)
-    except ValueError as exc:  # BagError included
-        print(f"recorder_node: error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.writer.finish()
-            log_final(node, f"bag finished: {node.counts()}")
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    return run_node("recorder_node", RecorderNode, args=args)
 
 
 if __name__ == "__main__":

@@ -13,12 +13,11 @@ import time
 
 import rclpy
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
-from stoch2_analysis.recorder import BagError, read_raw
+from stoch2_analysis.recorder import read_raw
 from stoch2_analysis.replay import ReplayConfig, schedule
 from stoch2_sim import interfaces as I
-from stoch2_sim.ros_node import log_final, qos_profile, read_parameters
+from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
 
 DEFAULTS = {"bag": "", "rate": 1.0, "start_offset_s": 0.0, "loop": False, "topics": [""],
             "wait_subscribers_s": 2.0}
@@ -61,26 +60,22 @@ class ReplayNode(Node):
             self.pubs[topic].publish(data)
             self.published += 1
 
+    def finish(self) -> None:
+        """At exit: how much went out."""
+        log_final(self, f"published {self.published} messages")
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point: play, then exit (or loop until Ctrl-C)."""
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    try:
-        node = ReplayNode()
-    except (BagError, OSError, ValueError) as exc:
-        print(f"replay_node: {exc}", file=sys.stderr)
-        rclpy.shutdown()
-        return 2
+
+def _play(node: ReplayNode) -> None:
     try:
         node.play()
         time.sleep(0.5)  # let reliable deliveries finish before the publishers go
     except KeyboardInterrupt:
         pass
-    log_final(node, f"published {node.published} messages")
-    node.destroy_node()
-    if rclpy.ok():
-        rclpy.shutdown()
-    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: play, then exit (or loop until Ctrl-C)."""
+    return run_node("replay_node", ReplayNode, _play, argv)
 
 
 if __name__ == "__main__":

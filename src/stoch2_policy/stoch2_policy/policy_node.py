@@ -14,9 +14,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import rclpy
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Imu, JointState
 
 from stoch2_policy.controllers import command, make_controller
@@ -24,7 +22,7 @@ from stoch2_policy.observation import assemble
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
 from stoch2_sim.config import stamp_seconds
-from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, spin_until_signal
+from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
 
 DEFAULTS = {
     "controller": "scripted",  # 'scripted', 'spine', 'rigid' or a policy file
@@ -99,26 +97,16 @@ class PolicyNode(Node):
             for old in [k for k in store if k < stamp]:
                 del store[old]
 
+    def finish(self) -> None:
+        """At exit: the final log line and the stats file."""
+        log_final(self, f"answered {self.answered} states")
+        if self.stats_file:
+            Path(self.stats_file).write_text(json.dumps({"published": self.answered}))
+
 
 def main(args: list[str] | None = None) -> int:
     """Entry point `policy_node`."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
-        node = PolicyNode()
-        spin_until_signal(node)
-    except ValueError as exc:
-        print(f"policy_node: error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            log_final(node, f"answered {node.answered} states")
-            if node.stats_file:
-                Path(node.stats_file).write_text(json.dumps({"published": node.answered}))
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    return run_node("policy_node", PolicyNode, args=args)
 
 
 if __name__ == "__main__":

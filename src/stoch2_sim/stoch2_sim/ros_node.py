@@ -10,6 +10,7 @@ from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from stoch2_sim import interfaces as I
 
@@ -59,3 +60,26 @@ def read_parameters(node: Node, defaults: dict) -> dict:
     values = {name: node.get_parameter(name).value for name in defaults}
     return {name: float(v) if isinstance(defaults[name], float) and isinstance(v, int) else v
             for name, v in values.items()}
+
+
+def run_node(name: str, make_node, spin=spin_until_signal, args: list[str] | None = None) -> int:
+    """Entry-point body of every node: init, build, spin, then `node.finish()` and shut down.
+
+    A ValueError while building or spinning (bad parameters, a bad file) becomes a one-line
+    error and exit code 2. rclpy's own signal handlers stay off (see spin_until_signal).
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = make_node()
+        spin(node)
+    except ValueError as exc:
+        print(f"{name}: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.finish()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0

@@ -17,13 +17,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-import rclpy
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 
@@ -33,6 +31,7 @@ from stoch2_sim.ros_node import (
     log_final,
     qos_profile,
     read_parameters,
+    run_node,
     spin_until_signal,
     stamp_msg,
 )
@@ -212,27 +211,21 @@ class SimNode(Node):
         for pub in self.pubs.values():
             pub.wait_for_all_acked(Duration(seconds=timeout_s))
 
+    def finish(self) -> None:
+        """At exit: the final log line, the stats file, the simulator."""
+        log_final(self, self.report())
+        self.write_stats()
+        self.sim.close()
+
+
+def _spin(node: SimNode) -> None:
+    if spin_until_signal(node, lambda: node.done) is None:
+        node.drain()
+
 
 def main(args: list[str] | None = None) -> int:
     """Entry point `sim_node`."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
-        node = SimNode()
-        if spin_until_signal(node, lambda: node.done) is None:
-            node.drain()
-    except ValueError as exc:
-        print(f"sim_node: error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            log_final(node, node.report())
-            node.write_stats()
-            node.sim.close()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    return run_node("sim_node", SimNode, _spin, args)
 
 
 if __name__ == "__main__":
