@@ -20,6 +20,8 @@ from stoch2_analysis.analyze import SETTINGS_FILE
 from stoch2_analysis.bag import read_trace
 from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.recorder import read_bag
+from stoch2_analysis.render import render_gif
+from stoch2_analysis.report import write_report
 from stoch2_analysis.summary import aggregate, format_summary, summarize
 from stoch2_sim import interfaces as I
 
@@ -50,10 +52,16 @@ def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
     shutil.copy(params_path, bag / SETTINGS_FILE)
     if any(codes.values()):
         raise RuntimeError(f"a node failed: exit codes {codes}; logs in {out / 'logs'}")
-    result = aggregate([summarize(read_trace(bag))], config)
+    trace = read_trace(bag)
+    result = aggregate([summarize(trace)], config)
     result["source"] = f"bag {bag}"
     result["topic_counts"] = {t: len(m) for t, m in read_bag(bag).items()}
     (out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
+    gif = render_gif(EvalConfig(controller=config.controller, spine=config.spine, seconds=3.0),
+                     out / "gait.gif")
+    metrics = {f"{config.controller} ({config.spine})": {**result["per_trial"][0],
+                                                          "falls": result["falls"]}}
+    write_report({label: trace for label in metrics}, metrics, out, gif=gif.name)
     return result
 
 
@@ -76,7 +84,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     print(format_summary(result))
     print(f"  bag             {a.out / 'bag'}  {result['topic_counts']}")
-    print(f"wrote {a.out / 'summary.json'}")
+    print(f"wrote {a.out / 'summary.json'}, {a.out / 'report.md'} (plots) and "
+          f"{a.out / 'gait.gif'}")
     return 0
 
 
