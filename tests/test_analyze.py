@@ -87,3 +87,16 @@ def test_corrupt_bag_is_an_error_naming_the_file(tmp_path, capsys):
     bad.write_bytes(b"this is not mcap at all" * 50)
     assert analyze.main([str(bad), "--out", str(tmp_path / "out")]) == 2
     assert "notabag.mcap" in capsys.readouterr().err
+
+
+def test_study_runs_through_the_graph_and_writes_its_table(tmp_path):
+    from stoch2_analysis.study import StudyConfig, run_study
+
+    config = StudyConfig(speeds=(1.0,), trials=1, seconds=1.0, models=("active",),
+                         overrides={"active": "scripted"})
+    results = run_study(config, tmp_path)
+    assert results["active"][1.0]["controller"] == "scripted"
+    assert (tmp_path / "active" / "v1" / "trial0" / "bag" / "metadata.yaml").is_file()
+    table = (tmp_path / "table.md").read_text()
+    assert "| active | 1 | scripted | 0 |" in table
+    assert (tmp_path / "against_speed.png").is_file()

@@ -126,29 +126,19 @@ def _pingpong(count: int = 3000) -> float:
 
 def _graph_run(mode: str, seconds: float, folder: Path) -> dict:
     """Sim, policy (scripted) and recorder for `seconds`; the nodes' stats and the bag."""
-    import yaml
-
-    from stoch2_analysis import bringup
-    from stoch2_analysis.demo import graph_parameters
+    from stoch2_analysis.demo import run_graph
     from stoch2_analysis.evaluate import EvalConfig
     from stoch2_analysis.recorder import read_raw
 
-    folder.mkdir(parents=True, exist_ok=True)
-    params = graph_parameters(EvalConfig(), Path("config/demo.yaml"), seconds)
-    params["sim_node"]["ros__parameters"].update(
-        mode=mode, watchdog_timeout_s=30.0, stats_file=str(folder / "sim_stats.json"))
-    params["policy_node"]["ros__parameters"]["stats_file"] = str(folder / "policy_stats.json")
-    (folder / "params.yaml").write_text(yaml.safe_dump(params))
-    bag = folder / "bag"
-    codes = bringup.run(bringup.BringupConfig(config=str(folder / "params.yaml"), out=str(bag),
-                                              duration_s=seconds, log_dir=str(folder / "logs")))
-    if any(codes.values()):
-        raise RuntimeError(f"graph run failed: {codes}, logs in {folder / 'logs'}")
+    overrides = {"sim_node": {"mode": mode, "watchdog_timeout_s": 30.0,
+                              "stats_file": str(folder / "sim_stats.json")},
+                 "policy_node": {"stats_file": str(folder / "policy_stats.json")}}
+    run_graph(EvalConfig(seconds=seconds), folder, Path("config/demo.yaml"), overrides)
     sim = json.loads((folder / "sim_stats.json").read_text())
     published = sim["published"] + json.loads((folder / "policy_stats.json").read_text())[
         "published"]
-    recorded = len(read_raw(bag)[1])
-    return {"sim": sim, "published": published, "recorded": recorded, "bag": bag}
+    return {"sim": sim, "published": published, "recorded": len(read_raw(folder / "bag")[1]),
+            "bag": folder / "bag"}
 
 
 def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0) -> dict:

@@ -23,6 +23,7 @@ from stoch2_analysis.recorder import read_bag
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import write_report
 from stoch2_analysis.summary import aggregate, format_summary, summarize
+from stoch2_analysis.trace import Trace
 from stoch2_sim import interfaces as I
 
 DEFAULT_CONTROLLER = "scripted"
@@ -40,22 +41,35 @@ def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict
     return params
 
 
-def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
-    """Bring the graph up, record, and summarise the bag; returns the summary."""
+def run_graph(config: EvalConfig, out: Path, template: Path,
+              node_overrides: dict | None = None) -> tuple[dict, Trace]:
+    """Bring the graph up with `config`'s settings, record out/bag, summarise the bag.
+
+    node_overrides: extra ros__parameters per node name (e.g. the sim's mode).
+    """
     out.mkdir(parents=True, exist_ok=True)
+    params = graph_parameters(config, template, config.seconds)
+    for node, values in (node_overrides or {}).items():
+        params[node]["ros__parameters"].update(values)
     params_path = out / "params.yaml"
-    params_path.write_text(yaml.safe_dump(graph_parameters(config, template, config.seconds)))
+    params_path.write_text(yaml.safe_dump(params))
     bag = out / "bag"
     codes = bringup.run(bringup.BringupConfig(config=str(params_path), out=str(bag),
                                               duration_s=config.seconds,
                                               log_dir=str(out / "logs")))
-    shutil.copy(params_path, bag / SETTINGS_FILE)
     if any(codes.values()):
         raise RuntimeError(f"a node failed: exit codes {codes}; logs in {out / 'logs'}")
+    shutil.copy(params_path, bag / SETTINGS_FILE)
     trace = read_trace(bag)
     result = aggregate([summarize(trace)], config)
     result["source"] = f"bag {bag}"
     result["topic_counts"] = {t: len(m) for t, m in read_bag(bag).items()}
+    return result, trace
+
+
+def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
+    """The demo: the graph run, its summary.json, report and a gait GIF."""
+    result, trace = run_graph(config, out, template)
     (out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
     gif = render_gif(EvalConfig(controller=config.controller, spine=config.spine, seconds=3.0),
                      out / "gait.gif")

@@ -16,7 +16,7 @@ from stoch2_sim import robot as R
 
 METRIC_KEYS = ("mean_speed_mps", "distance_m", "froude", "body_lengths_per_s", "cot",
                "stride_length_m", "stride_frequency_hz", "pair_phase_lag_deg",
-               "com_height_m", "peak_leg_torque_nm")
+               "com_height_m", "peak_leg_torque_nm", "rms_leg_torque_nm")
 
 
 
@@ -49,6 +49,7 @@ def summarize(trace: Trace) -> dict:
         out["peak_torque_nm"] = dict(zip(R.MOTOR_JOINTS, peaks.tolist(), strict=True))
         legs = [i for i in range(R.NUM_MOTORS) if i not in R.SPINE_INDEX]
         out["peak_leg_torque_nm"] = float(peaks[legs].max())
+        out["rms_leg_torque_nm"] = float(np.sqrt(np.mean(trace.effort[:, legs] ** 2)))
     out["fell"] = trace.fell
     return out
 
