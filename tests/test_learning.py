@@ -97,3 +97,13 @@ def test_resume_from_another_configuration_names_file_and_setting(tmp_path):
     ppo = PPO(ActorCritic(34, 5), other.ppo)
     with pytest.raises(ValueError, match=r"checkpoint.pt.*spine='active'"):
         load_checkpoint(tmp_path / "checkpoint.pt", other, ppo)
+
+
+def test_corrupt_checkpoint_names_the_file(tmp_path):
+    from stoch2_policy.ppo import PPO, ActorCritic
+
+    bad = tmp_path / "checkpoint.pt"
+    bad.write_bytes(b"\x00not a checkpoint" * 64)
+    config = _tiny(tmp_path)
+    with pytest.raises(ValueError, match=r"checkpoint.pt: cannot be read"):
+        load_checkpoint(bad, config, PPO(ActorCritic(34, 5), config.ppo))
