@@ -26,7 +26,7 @@ from stoch2_analysis.summary import aggregate, format_summary, summarize
 from stoch2_analysis.trace import Trace
 from stoch2_sim import interfaces as I
 
-DEFAULT_CONTROLLER = "scripted"
+DEFAULT_CONTROLLER = "spine"
 
 
 def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict:

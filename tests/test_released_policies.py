@@ -1,0 +1,25 @@
+"""The released policies: they load, match this stack, and still run (regression)."""
+
+import json
+
+import pytest
+
+from stoch2_analysis.evaluate import EvalConfig, evaluate
+from stoch2_policy.controllers import RELEASED_POLICIES, make_controller, policy_path
+
+
+@pytest.mark.parametrize("name", sorted(RELEASED_POLICIES))
+def test_released_policy_has_provenance_and_stays_small(name):
+    path = policy_path(name)
+    assert path.stat().st_size < 1 << 20
+    provenance = json.loads(path.with_name(f"{name}.provenance.json").read_text())
+    for key in ("commit", "seed", "env_steps", "wall_s", "cores", "train_config"):
+        assert key in provenance, key
+    assert path.with_name(f"{name}.curve.csv").is_file()
+    assert make_controller(name).metadata["spine"] == ("active" if name == "spine" else "rigid")
+
+
+def test_spine_policy_still_runs_forward_fast():
+    result = evaluate(EvalConfig(controller="spine", spine="active", v_des=2.0, seconds=3.0))
+    assert result["falls"] == 0
+    assert result["mean_speed_mps"] >= 1.5
