@@ -36,19 +36,29 @@ def closure_error_during_bound_mm(seconds: float = 10.0, config: SimConfig = Sim
     return worst * 1000.0
 
 
+def _raw_physics_rate(config: SimConfig, targets: list[np.ndarray]) -> float:
+    """stepSimulation alone, during the same bound: torques held over each control step."""
+    sim = Simulator(config)
+    p, body, ids = sim.p, sim.body, sim.motor_ids
+    physics_s = 0.0
+    for target in targets:
+        q = np.array([s[0] for s in p.getJointStates(body, ids)])
+        tau = np.clip(config.kp * (target - q), -config.torque_limit_nm, config.torque_limit_nm)
+        p.setJointMotorControlArray(body, ids, p.TORQUE_CONTROL, forces=tau)
+        t0 = time.perf_counter()
+        for _ in range(config.substeps):
+            p.stepSimulation()
+        physics_s += time.perf_counter() - t0
+    sim.close()
+    return len(targets) * config.substeps / physics_s
+
+
 def bench_sim(seconds: float = 10.0) -> dict:
     """Raw physics rate, control-step rate, realtime factor and closure error."""
     config = SimConfig()
     targets = _bound_targets(seconds, config)
+    raw = _raw_physics_rate(config, targets)
     sim = Simulator(config)
-    for target in targets[:50]:  # into the gait first
-        sim.step(target)
-    n_raw = 5000
-    t0 = time.perf_counter()
-    for _ in range(n_raw):
-        sim.p.stepSimulation()
-    raw = n_raw / (time.perf_counter() - t0)
-    sim.reset()
     t0 = time.perf_counter()
     for target in targets:
         sim.step(target)

@@ -130,13 +130,15 @@ class SimNode(Node):
 
     # --- start-up (lockstep waits for its peers) --------------------------------------
     def _peers_ready(self) -> bool:
+        """Subscribers (and, in lockstep, a command publisher) are there before t = 0.
+
+        Realtime waits too, so that a recorder started with the graph misses nothing.
+        """
         s = self.settings
-        if s.mode == "realtime":
-            return True
         pubs = self.pubs.values() if s.wait_all_topics else []
+        policy = s.mode == "realtime" or self.sub.get_publisher_count() >= 1
         return (self.pubs[I.JOINT_STATES.name].get_subscription_count() >= s.wait_subscribers
-                and self.sub.get_publisher_count() >= 1
-                and all(p.get_subscription_count() >= 1 for p in pubs))
+                and policy and all(p.get_subscription_count() >= 1 for p in pubs))
 
     def _try_start(self) -> None:
         if not self._peers_ready():
@@ -144,7 +146,7 @@ class SimNode(Node):
             return
         now = self._now_s()
         self._ready_since = self._ready_since or now
-        if self.settings.mode == "lockstep" and now - self._ready_since < self.settings.settle_s:
+        if now - self._ready_since < self.settings.settle_s:
             return
         self.started = True
         self.t_start = time.perf_counter()
