@@ -11,6 +11,7 @@ import csv
 import json
 import os
 import platform
+import signal
 import subprocess
 import sys
 import time
@@ -185,6 +186,7 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
     from tqdm import tqdm
 
     out.mkdir(parents=True, exist_ok=True)
+    commit = _git_commit()  # the code that trains, taken at the start
     torch.manual_seed(config.seed)
     np.random.seed(config.seed)
     torch.set_num_threads(1)
@@ -209,9 +211,9 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
     bar = tqdm(total=config.steps, initial=progress["env_steps"], unit="step",
                desc=f"PPO {config.spine}", dynamic_ncols=True, mininterval=2.0)
     start = time.time() - progress["wall_s"]
-    interrupted = False
+    stop = _stop_requests()
     try:
-        while progress["env_steps"] < config.steps:
+        while progress["env_steps"] < config.steps and not stop:
             t0 = time.time()
             buf, obs = collect(envs, ppo, obs, T, episodes)
             rate = T * config.envs / (time.time() - t0)
@@ -250,33 +252,47 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
             bar.update(T * config.envs)
             bar.set_postfix(speed=f"{row['speed_mps']:.2f}", eval=row["eval_speed_mps"],
                             ret=f"{row['episode_return']:.1f}")
-    except KeyboardInterrupt:
-        interrupted = True
-        save_checkpoint(ckpt_path, config, ppo, progress)
-        print(f"\ninterrupted: checkpoint saved at {progress['env_steps']} steps", file=sys.stderr)
     finally:
         bar.close()
         envs.close()
         writer.close()
         curve_file.close()
-    provenance = _provenance(config, progress, interrupted)
+    interrupted = bool(stop)
+    if interrupted:
+        print(f"\ninterrupted: checkpoint saved at {progress['env_steps']} steps", file=sys.stderr)
+    provenance = _provenance(config, progress, interrupted, commit)
     export_policy(model, out / "policy.pt", provenance)
     (out / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
     plot_curve(curve_path, out / "curve.png")
     return provenance
 
 
+def _stop_requests() -> list[int]:
+    """SIGINT/SIGTERM set a flag that the loop checks between updates (no exception lands
+    inside a checkpoint write or a logger's lock); a second Ctrl-C stops at once."""
+    caught: list[int] = []
+
+    def handler(signum, frame) -> None:
+        caught.append(signum)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        print("\nstopping after this rollout (Ctrl-C again to abort)", file=sys.stderr)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, handler)
+    return caught
+
+
 def _mean(values: list) -> float:
     return float(np.mean(values)) if values else float("nan")
 
 
-def _provenance(config: TrainConfig, progress: dict, interrupted: bool) -> dict:
+def _provenance(config: TrainConfig, progress: dict, interrupted: bool, commit: str) -> dict:
     env = config.env_config()
     return {
         "spine": config.spine, "v_des": config.v_des, "prior": config.prior,
         "residual_scale": config.residual_scale if env.prior_gait() else 0.0,
         "gait": gait_metadata(env.prior_gait()),
-        "train_config": asdict(config), "env_config": asdict(env), "commit": _git_commit(),
+        "train_config": asdict(config), "env_config": asdict(env), "commit": commit,
         "seed": config.seed, "env_steps": progress["env_steps"],
         "wall_s": round(progress["wall_s"], 1), "cores": os.cpu_count(), "workers": config.envs,
         "machine": platform.processor() or platform.machine(),
