@@ -8,6 +8,7 @@ import sys
 import rclpy
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -39,8 +40,14 @@ def spin_until_signal(node: Node, done=lambda: False) -> int | None:
     caught: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: caught.append(signum))
-    while not caught and not done() and rclpy.ok():
-        rclpy.spin_once(node, timeout_sec=0.05)
+    executor = SingleThreadedExecutor()  # one executor, not one per spin_once call
+    executor.add_node(node)
+    try:
+        while not caught and not done() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.remove_node(node)
+        executor.shutdown()
     return caught[0] if caught else None
 
 
