@@ -52,12 +52,6 @@ def polar_to_xy(r: np.ndarray, alpha: np.ndarray) -> np.ndarray:
     return np.stack([r * np.sin(alpha), -r * np.cos(alpha)], axis=-1)
 
 
-def xy_to_polar(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sagittal (x, y) -> polar (r, alpha)."""
-    xy = np.asarray(xy, dtype=float)
-    return np.linalg.norm(xy, axis=-1), np.arctan2(xy[..., 0], -xy[..., 1])
-
-
 def clamp_polar(r: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Clamp polar targets into the workspace box; returns (r, alpha, clamped)."""
     r = np.asarray(r, dtype=float)

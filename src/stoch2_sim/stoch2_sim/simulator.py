@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +22,7 @@ from stoch2_sim.config import SimConfig, SimState, SpineMode, stamp_seconds, val
 from stoch2_sim.description import closure_pivots, urdf_path
 
 __all__ = ["SimConfig", "SimState", "SpineMode", "Simulator", "stamp_seconds",
-           "validate_targets", "with_overrides"]
+           "validate_targets"]
 
 @contextlib.contextmanager
 def _c_stdout_to_stderr():
@@ -242,7 +241,3 @@ class Simulator:
             self.p.disconnect()
         self.p = None
 
-
-def with_overrides(config: SimConfig, **changes) -> SimConfig:
-    """A copy of `config` with some fields changed (the caller's config is never mutated)."""
-    return replace(config, **changes)
