@@ -37,8 +37,12 @@ class EvalConfig:
                          start_noise_rad=self.start_noise_rad)
 
 
-def run_trial(sim_config: SimConfig, controller: Controller, seconds: float) -> Trace:
-    """Run one episode, stopping early on a fall; returns its trace."""
+def run_trial(sim_config: SimConfig, controller: Controller, seconds: float,
+              watch=None) -> Trace:
+    """Run one episode, stopping early on a fall; returns its trace.
+
+    watch(sim, step) is called before each control step (e.g. to grab video frames).
+    """
     sim = Simulator(sim_config)
     try:
         controller.reset()
@@ -46,7 +50,9 @@ def run_trial(sim_config: SimConfig, controller: Controller, seconds: float) -> 
         recorder = TraceRecorder()
         recorder.add(state)
         fell = False
-        for _ in range(round(seconds / sim_config.control_dt_s)):
+        for k in range(round(seconds / sim_config.control_dt_s)):
+            if watch is not None:
+                watch(sim, k)
             targets = command(controller, observation.from_state(state), state.time_s,
                               sim_config.spine_mode)
             state = sim.step(targets.position)

@@ -11,10 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from stoch2_analysis.evaluate import EvalConfig
-from stoch2_policy import observation
-from stoch2_policy.controllers import command, make_controller
-from stoch2_sim import robot as R
+from stoch2_analysis.evaluate import EvalConfig, run_trial
+from stoch2_policy.controllers import make_controller
 from stoch2_sim.simulator import Simulator
 
 
@@ -34,20 +32,14 @@ def render_gif(config: EvalConfig, out: Path, fps: int = 20, width: int = 360,
     import imageio.v2 as imageio
 
     sim_config = config.sim_config(0)
-    sim = Simulator(sim_config)
-    controller = make_controller(config.controller)
     every = max(1, round(sim_config.control_hz / fps))
     frames = []
-    state = sim.state
-    for k in range(round(config.seconds * sim_config.control_hz)):
-        if k % every == 0:
+
+    def grab(sim: Simulator, step: int) -> None:
+        if step % every == 0:
             frames.append(_frame(sim, width, height))
-        targets = command(controller, observation.from_state(state), state.time_s,
-                          sim_config.spine_mode)
-        state = sim.step(targets.position)
-        if R.is_fallen(state.imu_orientation, state.base_position[2]):
-            break
-    sim.close()
+
+    run_trial(sim_config, make_controller(config.controller), config.seconds, watch=grab)
     out.parent.mkdir(parents=True, exist_ok=True)
     imageio.mimsave(out, frames, duration=1.0 / fps, loop=0)
     return out
