@@ -3,6 +3,11 @@
 Reward (the study's): r = w_vel * exp(-(v - v_des)^2 / (2 sigma^2)) - w_E * dE, i.e.
 w_vel * N(v_des, sigma^2) * sigma * sqrt(2 pi), with dE = sum |tau * omega| dt over the
 10 motors during the control step (summed at physics rate by the simulator).
+
+With `speed_command=True` the env trains one policy for a range of speeds: the target
+v_des is drawn uniformly from [v_des_min, v_des_max] at each reset and again every
+`command_hold_steps`, and is appended to the observation (35-D). `reset(options=
+{"v_des": v})` holds a fixed command for the whole episode (evaluation).
 """
 
 from __future__ import annotations
@@ -33,6 +38,15 @@ class EnvConfig:
     residual_scale: float = 0.5  # largest residual, in normalised action units
     randomize: bool = False  # domain randomisation of friction and motor strength
     start_noise_rad: float = 0.01  # [rad] start-pitch noise
+    speed_command: bool = False  # the target speed is an input, drawn per episode
+    v_des_min: float = 0.4  # [m/s] range the command is drawn from
+    v_des_max: float = 2.6  # [m/s]
+    command_hold_steps: int = 250  # control steps between command draws
+
+    @property
+    def obs_dim(self) -> int:
+        """Observation size: 34, plus the command for a speed-conditioned env."""
+        return O.OBS_DIM + (len(O.COMMAND_NAMES) if self.speed_command else 0)
 
     def prior_gait(self) -> BoundGait | None:
         """The trajectory-generator prior, or None."""
@@ -41,24 +55,31 @@ class EnvConfig:
         return BoundGait() if self.prior == "scripted" else None
 
 
-def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig) -> dict[str, float]:
-    """The study's reward as named, weighted terms (their sum is the reward)."""
-    velocity = np.exp(-((speed_mps - config.v_des) ** 2) / (2.0 * config.sigma**2))
+def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
+                 v_des: float | None = None) -> dict[str, float]:
+    """The study's reward as named, weighted terms (their sum is the reward).
+
+    v_des: the current target speed (default config.v_des)."""
+    v_des = config.v_des if v_des is None else v_des
+    velocity = np.exp(-((speed_mps - v_des) ** 2) / (2.0 * config.sigma**2))
     return {"velocity": config.w_vel * float(velocity), "energy": -config.w_energy * energy_j}
 
 
 class Stoch2BoundEnv(gym.Env):
-    """Gymnasium env: 34-D observation, 5-D action in [-1, 1]."""
+    """Gymnasium env: 34-D (35-D with the speed command) observation, 5-D action in [-1, 1]."""
 
     metadata = {"render_modes": []}
 
     def __init__(self, **kwargs):
         self.config = EnvConfig(**kwargs)
         self._prior = self.config.prior_gait()
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (O.OBS_DIM,), np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.config.obs_dim,),
+                                                np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (A.ACTION_DIM,), np.float32)
         self._sim: Simulator | None = None
         self._steps = 0
+        self.v_des = self.config.v_des
+        self._fixed_command = False
 
     def _sim_config(self, seed: int) -> SimConfig:
         cfg = SimConfig(spine_mode=self.config.spine, seed=seed,
@@ -80,7 +101,19 @@ class Stoch2BoundEnv(gym.Env):
         state = self._sim.reset(seed=episode_seed)
         self._steps = 0
         self._x = float(state.base_position[0])
-        return O.from_state(state), {}
+        fixed = (options or {}).get("v_des")
+        self._fixed_command = fixed is not None
+        self.v_des = float(fixed) if fixed is not None else self._draw_command()
+        return self._observe(state), {"v_des": self.v_des}
+
+    def _draw_command(self) -> float:
+        if not self.config.speed_command:
+            return self.config.v_des
+        return float(self.np_random.uniform(self.config.v_des_min, self.config.v_des_max))
+
+    def _observe(self, state) -> np.ndarray:
+        obs = O.from_state(state)
+        return O.with_command(obs, self.v_des) if self.config.speed_command else obs
 
     def step(self, action):
         """One control step; returns (obs, reward, terminated, truncated, info)."""
@@ -92,12 +125,15 @@ class Stoch2BoundEnv(gym.Env):
         x = float(state.base_position[0])
         speed = (x - self._x) / sim.config.control_dt_s
         self._x = x
-        terms = reward_terms(speed, state.energy_j, self.config)
+        terms = reward_terms(speed, state.energy_j, self.config, self.v_des)
         terminated = R.is_fallen(state.imu_orientation, state.base_position[2])
         truncated = self._steps >= self.config.episode_steps
-        info = {"speed_mps": speed, "energy_j": state.energy_j,
+        info = {"speed_mps": speed, "energy_j": state.energy_j, "v_des": self.v_des,
                 **{f"reward/{k}": v for k, v in terms.items()}}
-        return O.from_state(state), float(sum(terms.values())), terminated, truncated, info
+        if (self.config.speed_command and not self._fixed_command
+                and self._steps % self.config.command_hold_steps == 0):
+            self.v_des = self._draw_command()  # the next observation carries the new command
+        return self._observe(state), float(sum(terms.values())), terminated, truncated, info
 
     def close(self):
         """Release the simulator."""

@@ -3,6 +3,10 @@
 Layout: 10 joint angles [rad], 10 joint velocities [rad/s] / VELOCITY_SCALE,
 10 joint torques [N m] / TORQUE_SCALE (all in robot.MOTOR_JOINTS order), then the
 body orientation quaternion (x, y, z, w).
+
+A speed-conditioned policy (one policy for every target speed, instead of the study's
+one policy per speed) takes the commanded forward speed [m/s] as a 35th input,
+appended by `with_command`.
 """
 
 from __future__ import annotations
@@ -18,6 +22,8 @@ OBS_NAMES = tuple(
     [f"q.{n}" for n in R.MOTOR_JOINTS] + [f"dq.{n}" for n in R.MOTOR_JOINTS]
     + [f"tau.{n}" for n in R.MOTOR_JOINTS] + ["quat.x", "quat.y", "quat.z", "quat.w"]
 )
+COMMAND_NAMES = ("cmd.v_des",)
+"""Inputs a speed-conditioned policy takes after the 34-D observation."""
 
 
 def assemble(position, velocity, effort, orientation_xyzw) -> np.ndarray:
@@ -41,3 +47,10 @@ def assemble(position, velocity, effort, orientation_xyzw) -> np.ndarray:
 def from_state(state) -> np.ndarray:
     """Observation from a simulator state (or anything with the same fields)."""
     return assemble(state.position, state.velocity, state.effort, state.imu_orientation)
+
+
+def with_command(obs: np.ndarray, v_des: float) -> np.ndarray:
+    """The observation with the commanded forward speed [m/s] appended."""
+    if not np.isfinite(v_des):
+        raise ValueError(f"commanded speed v_des must be finite, got {v_des!r}")
+    return np.append(obs, np.float32(v_des)).astype(np.float32)

@@ -28,7 +28,8 @@ class PolicyFileError(ValueError):
 
 
 class DeployedActor(nn.Module):
-    """Normaliser + actor: raw 34-D observation -> policy output in [-1, 1]^5."""
+    """Normaliser + actor: raw observation (34-D, or 35-D with the speed command) ->
+    policy output in [-1, 1]^5."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
         super().__init__()
@@ -43,8 +44,11 @@ class DeployedActor(nn.Module):
 def export_policy(model: ActorCritic, path: Path, metadata: dict) -> None:
     """Write the deployable part of `model` with its metadata."""
     hidden = [m.out_features for m in model.actor if isinstance(m, nn.Linear)][:-1]
-    meta = {"obs_dim": O.OBS_DIM, "action_dim": A.ACTION_DIM, "hidden": hidden,
-            "joint_order": list(R.MOTOR_JOINTS), "obs_names": list(O.OBS_NAMES), **metadata}
+    obs_dim = model.normalizer.mean.shape[0]
+    commands = list(O.COMMAND_NAMES[:obs_dim - O.OBS_DIM])
+    meta = {"obs_dim": obs_dim, "action_dim": A.ACTION_DIM, "hidden": hidden,
+            "joint_order": list(R.MOTOR_JOINTS), "obs_names": list(O.OBS_NAMES) + commands,
+            "commands": commands, **metadata}
     state = {f"actor.{k}": v for k, v in model.actor.state_dict().items()}
     state.update({f"normalizer.{k}": v for k, v in model.normalizer.state_dict().items()})
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -52,7 +56,11 @@ def export_policy(model: ActorCritic, path: Path, metadata: dict) -> None:
 
 
 def _check(path: Path, meta: dict) -> None:
-    expected = {"obs_dim": O.OBS_DIM, "action_dim": A.ACTION_DIM,
+    commands = meta.get("commands", [])
+    if list(commands) != list(O.COMMAND_NAMES[:len(commands)]):
+        raise PolicyFileError(f"policy file {path}: commands {commands!r} are not known here "
+                              f"(this stack offers {list(O.COMMAND_NAMES)!r})")
+    expected = {"obs_dim": O.OBS_DIM + len(commands), "action_dim": A.ACTION_DIM,
                 "joint_order": list(R.MOTOR_JOINTS)}
     for key, want in expected.items():
         if meta.get(key) != want:
@@ -85,7 +93,10 @@ def read_policy(path: Path) -> tuple[DeployedActor, dict]:
 
 
 class PolicyController:
-    """A learned policy as a controller: observation (+ prior at time t) -> physical action."""
+    """A learned policy as a controller: observation (+ prior at time t) -> physical action.
+
+    A speed-conditioned policy also takes the commanded speed (`set_command`); it starts
+    at the v_des its metadata records."""
 
     def __init__(self, actor: DeployedActor, metadata: dict, name: str):
         self.actor = actor
@@ -94,13 +105,32 @@ class PolicyController:
         gait = metadata.get("gait")
         self.prior = BoundGait(**gait) if gait else None
         self.residual_scale = float(metadata.get("residual_scale", 0.0))
+        self.takes_command = bool(metadata.get("commands"))
+        env = metadata.get("env_config", {})
+        self.command_range = (float(env.get("v_des_min", -np.inf)),
+                              float(env.get("v_des_max", np.inf)))
+        self.v_des = float(metadata.get("v_des", 0.0))
 
     def reset(self) -> None:
         """Stateless: nothing to reset."""
 
+    def set_command(self, v_des: float) -> None:
+        """Commanded forward speed [m/s]; ValueError outside the range it was trained on.
+
+        A fixed-speed policy ignores it (it runs the speed it was trained for)."""
+        lo, hi = self.command_range
+        if not np.isfinite(v_des):
+            raise ValueError(f"commanded speed must be finite, got {v_des!r}")
+        if self.takes_command and not lo <= v_des <= hi:
+            raise ValueError(f"commanded speed {v_des:g} m/s is outside the range "
+                             f"[{lo:g}, {hi:g}] policy {self.name} was trained on")
+        self.v_des = float(v_des)
+
     @torch.no_grad()
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
         """Deterministic physical action."""
+        if self.takes_command:
+            observation = O.with_command(observation, self.v_des)
         out = self.actor(torch.as_tensor(observation, dtype=torch.float32)).numpy()
         prior = self.prior.action(time_s) if self.prior is not None else None
         return A.compose(out, prior, self.residual_scale)
@@ -115,3 +145,32 @@ def load_policy(path: Path) -> PolicyController:
 def gait_metadata(gait: BoundGait | None) -> dict | None:
     """The prior gait as JSON-able metadata."""
     return asdict(gait) if gait is not None else None
+
+
+def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float] | None) -> dict:
+    """Load a released policy's actor and normaliser into `model` (its critic stays new).
+
+    When `model` takes the speed command and the file does not, the command enters
+    through new zero weights (so the loaded behaviour is unchanged at first) and its
+    normaliser statistics start at those of a uniform draw over `command_range`.
+    Returns the file's metadata."""
+    actor, meta = read_policy(path)
+    old_dim, new_dim = meta["obs_dim"], model.normalizer.mean.shape[0]
+    if new_dim < old_dim or (new_dim > old_dim and command_range is None):
+        raise PolicyFileError(f"policy file {path}: takes {old_dim} inputs, this run {new_dim}")
+    with torch.no_grad():
+        for name, param in actor.actor.state_dict().items():
+            target = model.actor.state_dict()[name]
+            if target.shape == param.shape:
+                target.copy_(param)
+            else:  # first layer: extra input columns
+                target.zero_()
+                target[:, :old_dim] = param
+        model.normalizer.mean[:old_dim] = actor.normalizer.mean
+        model.normalizer.var[:old_dim] = actor.normalizer.var
+        if new_dim > old_dim:
+            lo, hi = command_range
+            model.normalizer.mean[old_dim:] = 0.5 * (lo + hi)
+            model.normalizer.var[old_dim:] = (hi - lo) ** 2 / 12.0
+        model.normalizer.count.copy_(actor.normalizer.count)
+    return meta

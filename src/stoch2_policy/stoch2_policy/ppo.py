@@ -128,8 +128,11 @@ class PPO:
         obs_n = self.model.normalizer(torch.as_tensor(obs, dtype=torch.float32))
         return self.model.value(obs_n).numpy()
 
-    def update(self, batch: dict[str, np.ndarray]) -> dict[str, float]:
-        """PPO epochs over a flattened rollout; returns named losses."""
+    def update(self, batch: dict[str, np.ndarray], critic_only: bool = False) -> dict[str, float]:
+        """PPO epochs over a flattened rollout; returns named losses.
+
+        critic_only: fit the value function alone (warm-up of a new critic under a
+        loaded actor); the actor and its noise stay as they are."""
         cfg = self.config
         t = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
         with torch.no_grad():
@@ -148,7 +151,9 @@ class PPO:
                                          ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a).mean()
                 value_loss = (self.model.value(obs_n[idx]) - t["returns"][idx]).pow(2).mean()
                 entropy = dist.entropy().sum(-1).mean()
-                loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+                loss = cfg.value_coef * value_loss
+                if not critic_only:
+                    loss = loss + policy_loss - cfg.entropy_coef * entropy
                 self.optimizer.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(self.model.parameters(), cfg.max_grad_norm)

@@ -2,6 +2,12 @@
 
     python -m stoch2_policy.train --spine active --v-des 2.0 --steps 3000000 --envs 2 \
         --out runs/train_spine
+
+One policy for all target speeds (the speed command is a 35th input), warm-started
+from the released fixed-speed policy:
+
+    python -m stoch2_policy.train --spine active --speed-command --sigma 0.5 \
+        --init-from spine --steps 1500000 --envs 1 --out runs/train_spine_cmd
 """
 
 from __future__ import annotations
@@ -22,15 +28,18 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from stoch2_policy import observation as O
 from stoch2_policy.action import ACTION_DIM
+from stoch2_policy.controllers import policy_path
 from stoch2_policy.env import EnvConfig, Stoch2BoundEnv
-from stoch2_policy.policy_file import export_policy, gait_metadata
+from stoch2_policy.policy_file import export_policy, gait_metadata, warm_start
 from stoch2_policy.ppo import PPO, ActorCritic, PPOConfig, compute_gae
 
 CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_return",
                 "episode_length", "speed_mps", "energy_j_per_step", "reward_velocity",
-                "reward_energy", "eval_speed_mps", "loss_policy", "loss_value", "approx_kl")
+                "reward_energy", "eval_speed_mps", "eval_track_error_mps", "eval_speeds",
+                "loss_policy", "loss_value", "approx_kl")
+EVAL_COMMANDS = (0.5, 1.5, 2.5)  # [m/s] commands a speed-conditioned run is evaluated at
+TRACK_TARGET_MPS = 0.25  # a speed-conditioned run "reaches its target" at this mean error
 
 
 @dataclass(frozen=True)
@@ -45,12 +54,20 @@ class TrainConfig:
     prior: str = "scripted"
     residual_scale: float = 0.5
     eval_every: int = 10  # updates between deterministic 5 s evaluations
+    sigma: float = 1.0  # [m/s] width of the speed reward
+    speed_command: bool = False  # one policy for [v_des_min, v_des_max], command as input
+    v_des_min: float = 0.4  # [m/s]
+    v_des_max: float = 2.6  # [m/s]
+    init_from: str = ""  # released policy name or file to start the actor from
+    critic_warmup: int = 0  # first updates fit only the critic (after init_from)
     ppo: PPOConfig = field(default_factory=PPOConfig)
 
     def env_config(self) -> EnvConfig:
         """The env settings of this run."""
         return EnvConfig(v_des=self.v_des, spine=self.spine, prior=self.prior,
-                         residual_scale=self.residual_scale)
+                         residual_scale=self.residual_scale, sigma=self.sigma,
+                         speed_command=self.speed_command, v_des_min=self.v_des_min,
+                         v_des_max=self.v_des_max)
 
 
 def _make_env(env_config: EnvConfig):
@@ -87,7 +104,8 @@ def load_checkpoint(path: Path, config: TrainConfig, ppo: PPO) -> dict:
     ppo.model.load_state_dict(ckpt["model"])
     ppo.optimizer.load_state_dict(ckpt["optimizer"])
     return {"env_steps": int(ckpt["env_steps"]), "update": int(ckpt["update"]),
-            "wall_s": float(ckpt["wall_s"]), "first_target": ckpt.get("first_target", "")}
+            "wall_s": float(ckpt["wall_s"]), "first_target": ckpt.get("first_target", ""),
+            "init_from": ckpt.get("init_from", "")}
 
 
 def save_checkpoint(path: Path, config: TrainConfig, ppo: PPO, progress: dict) -> None:
@@ -106,10 +124,13 @@ def _git_commit() -> str:
         return "unknown"
 
 
-def evaluate_speed(model: ActorCritic, config: TrainConfig, seconds: float = 5.0) -> float:
-    """Mean forward speed of the deterministic policy over one episode (0 on an early fall)."""
+def evaluate_speed(model: ActorCritic, config: TrainConfig, seconds: float = 5.0,
+                   v_des: float | None = None) -> float:
+    """Mean forward speed of the deterministic policy over one episode (0 on an early fall).
+
+    v_des: the command held for a speed-conditioned policy (default config.v_des)."""
     env = Stoch2BoundEnv(**{**asdict(config.env_config()), "episode_steps": int(seconds * 100)})
-    obs, _ = env.reset(seed=12345)
+    obs, _ = env.reset(seed=12345, options={"v_des": config.v_des if v_des is None else v_des})
     x0 = float(env._sim.state.base_position[0])
     steps, done = 0, False
     while not done:
@@ -123,12 +144,24 @@ def evaluate_speed(model: ActorCritic, config: TrainConfig, seconds: float = 5.0
     return speed if not term else 0.0
 
 
+def evaluate(model: ActorCritic, config: TrainConfig) -> dict:
+    """The periodic deterministic check: speed at v_des, or tracking over EVAL_COMMANDS."""
+    if not config.speed_command:
+        speed = round(evaluate_speed(model, config), 3)
+        return {"eval_speed_mps": speed, "reached": speed >= config.v_des}
+    speeds = {v: evaluate_speed(model, config, v_des=v) for v in EVAL_COMMANDS}
+    error = float(np.mean([abs(s - v) for v, s in speeds.items()]))
+    return {"eval_track_error_mps": round(error, 3),
+            "eval_speeds": ";".join(f"{v:g}:{s:.3f}" for v, s in speeds.items()),
+            "reached": error <= TRACK_TARGET_MPS}
+
+
 class Rollout:
     """Fixed-size (T, N) buffers of one rollout."""
 
-    def __init__(self, T: int, N: int):
+    def __init__(self, T: int, N: int, obs_dim: int):
         z = lambda *s: np.zeros((T, N, *s), dtype=np.float32)  # noqa: E731
-        self.obs, self.actions = z(O.OBS_DIM), z(ACTION_DIM)
+        self.obs, self.actions = z(obs_dim), z(ACTION_DIM)
         self.log_probs, self.values, self.rewards = z(), z(), z()
         self.next_values, self.terminated, self.ended = z(), z(), z()
         self.speed, self.energy, self.r_vel, self.r_energy = z(), z(), z(), z()
@@ -149,7 +182,7 @@ def collect(envs, ppo: PPO, obs: np.ndarray, T: int, episodes: dict) -> tuple[Ro
     V(next state) of step t is the value the next act() computes anyway, except where
     an episode ended: there the true final observation is evaluated separately.
     """
-    buf = Rollout(T, envs.num_envs)
+    buf = Rollout(T, envs.num_envs, obs.shape[-1])
     action, logp, value = ppo.act(obs)
     for t in range(T):
         next_obs, reward, term, trunc, info = envs.step(action)
@@ -190,10 +223,15 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
     torch.manual_seed(config.seed)
     np.random.seed(config.seed)
     torch.set_num_threads(1)
-    model = ActorCritic(O.OBS_DIM, ACTION_DIM, init_log_std=config.ppo.init_log_std)
-    ppo = PPO(model, config.ppo)
+    model = ActorCritic(config.env_config().obs_dim, ACTION_DIM,
+                        init_log_std=config.ppo.init_log_std)
     ckpt_path = out / "checkpoint.pt"
-    progress = {"env_steps": 0, "update": 0, "wall_s": 0.0, "first_target": ""}
+    progress = {"env_steps": 0, "update": 0, "wall_s": 0.0, "first_target": "", "init_from": ""}
+    if config.init_from and not (resume and ckpt_path.exists()):
+        command_range = (config.v_des_min, config.v_des_max) if config.speed_command else None
+        meta = warm_start(model, policy_path(config.init_from), command_range)
+        progress["init_from"] = json.dumps(_init_record(config.init_from, meta))
+    ppo = PPO(model, config.ppo)
     if resume and ckpt_path.exists():
         progress = load_checkpoint(ckpt_path, config, ppo)
     curve_path = out / "curve.csv"
@@ -222,7 +260,8 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
             flat = lambda a: a.reshape(T * config.envs, *a.shape[2:])  # noqa: E731
             losses = ppo.update({"obs": flat(buf.obs), "actions": flat(buf.actions),
                                  "log_probs": flat(buf.log_probs), "advantages": flat(adv),
-                                 "returns": flat(ret)})
+                                 "returns": flat(ret)},
+                                critic_only=progress["update"] < config.critic_warmup)
             progress["update"] += 1
             progress["env_steps"] += T * config.envs
             progress["wall_s"] = time.time() - start
@@ -234,13 +273,15 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
                    "energy_j_per_step": float(buf.energy.mean()),
                    "reward_velocity": float(buf.r_vel.mean()),
                    "reward_energy": float(buf.r_energy.mean()), "eval_speed_mps": "",
+                   "eval_track_error_mps": "", "eval_speeds": "",
                    "loss_policy": losses["loss/policy"], "loss_value": losses["loss/value"],
                    "approx_kl": losses["approx_kl"]}
             episodes["done_returns"].clear()
             episodes["done_lengths"].clear()
             if progress["update"] % config.eval_every == 0:
-                row["eval_speed_mps"] = round(evaluate_speed(model, config), 3)
-                if row["eval_speed_mps"] >= config.v_des and not progress["first_target"]:
+                check = evaluate(model, config)
+                row.update({k: v for k, v in check.items() if k != "reached"})
+                if check["reached"] and not progress["first_target"]:
                     progress["first_target"] = json.dumps(
                         {"env_steps": progress["env_steps"], "wall_s": progress["wall_s"]})
             curve.writerow(row)
@@ -250,7 +291,8 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
                     writer.add_scalar(f"train/{key}", value, progress["env_steps"])
             save_checkpoint(ckpt_path, config, ppo, progress)
             bar.update(T * config.envs)
-            bar.set_postfix(speed=f"{row['speed_mps']:.2f}", eval=row["eval_speed_mps"],
+            bar.set_postfix(speed=f"{row['speed_mps']:.2f}",
+                            eval=row["eval_speed_mps"] or row["eval_track_error_mps"],
                             ret=f"{row['episode_return']:.1f}")
     finally:
         bar.close()
@@ -261,6 +303,8 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
     if interrupted:
         print(f"\ninterrupted: checkpoint saved at {progress['env_steps']} steps", file=sys.stderr)
     provenance = _provenance(config, progress, interrupted, commit)
+    if progress["init_from"]:
+        provenance["init_from"] = json.loads(progress["init_from"])
     export_policy(model, out / "policy.pt", provenance)
     (out / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
     plot_curve(curve_path, out / "curve.png")
@@ -280,6 +324,12 @@ def _stop_requests() -> list[int]:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, handler)
     return caught
+
+
+def _init_record(name: str, meta: dict) -> dict:
+    """Which policy a warm-started run began from (the checkpoint keeps it across resumes)."""
+    keys = ("commit", "seed", "env_steps", "wall_s", "spine", "v_des")
+    return {"policy": name, **{k: meta.get(k) for k in keys}}
 
 
 def _mean(values: list) -> float:
@@ -344,12 +394,27 @@ def parse_args(argv: list[str] | None = None) -> tuple[TrainConfig, Path, bool]:
     ap.add_argument("--prior", choices=("scripted", "none"), default=d.prior)
     ap.add_argument("--steps-per-env", type=int, default=d.ppo.steps_per_env)
     ap.add_argument("--eval-every", type=int, default=d.eval_every)
+    ap.add_argument("--sigma", type=float, default=d.sigma, help="speed reward width [m/s]")
+    ap.add_argument("--speed-command", action="store_true",
+                    help="one policy for all speeds in [--v-des-min, --v-des-max]")
+    ap.add_argument("--v-des-min", type=float, default=d.v_des_min)
+    ap.add_argument("--v-des-max", type=float, default=d.v_des_max)
+    ap.add_argument("--init-from", default=d.init_from,
+                    help="released policy name or policy file to start the actor from")
+    ap.add_argument("--critic-warmup", type=int, default=None,
+                    help="updates that fit only the critic (default 3 with --init-from)")
+    ap.add_argument("--init-log-std", type=float, default=d.ppo.init_log_std)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     a = ap.parse_args(argv)
-    ppo = PPOConfig(**{**asdict(d.ppo), "steps_per_env": a.steps_per_env})
+    ppo = PPOConfig(**{**asdict(d.ppo), "steps_per_env": a.steps_per_env,
+                       "init_log_std": a.init_log_std})
+    warmup = a.critic_warmup if a.critic_warmup is not None else (3 if a.init_from else 0)
     config = TrainConfig(spine=a.spine, v_des=a.v_des, steps=a.steps, envs=a.envs, seed=a.seed,
-                         prior=a.prior, eval_every=a.eval_every, ppo=ppo)
+                         prior=a.prior, eval_every=a.eval_every, sigma=a.sigma,
+                         speed_command=a.speed_command, v_des_min=a.v_des_min,
+                         v_des_max=a.v_des_max, init_from=a.init_from,
+                         critic_warmup=warmup, ppo=ppo)
     return config, a.out, a.resume
 
 
