@@ -31,8 +31,9 @@ sim_node:
     stats_file: ""            # JSON with loop timing and counts at exit (empty: none)
 policy_node:
   ros__parameters:
-    controller: scripted      # scripted, spine, rigid or a policy file
+    controller: scripted      # scripted, spine, rigid, spine_cmd, rigid_cmd or a policy file
     spine_mode: active
+    v_des: 2.0                # [m/s] command of a speed-conditioned policy; settable live
     stats_file: ""
 recorder_node:
   ros__parameters:

@@ -93,10 +93,47 @@ def test_study_runs_through_the_graph_and_writes_its_table(tmp_path):
     from stoch2_analysis.study import StudyConfig, run_study
 
     config = StudyConfig(speeds=(1.0,), trials=1, seconds=1.0, models=("active",),
-                         overrides={"active": "scripted"})
+                         overrides={"active": "scripted"}, tiles=False)
     results = run_study(config, tmp_path)
     assert results["active"][1.0]["controller"] == "scripted"
     assert (tmp_path / "active" / "v1" / "trial0" / "bag" / "metadata.yaml").is_file()
     table = (tmp_path / "table.md").read_text()
     assert "| active | 1 | scripted | 0 |" in table
     assert (tmp_path / "against_speed.png").is_file()
+
+
+def test_gait_gif_and_tiles_are_written(tmp_path):
+    import imageio.v2 as imageio
+
+    from stoch2_analysis.render import TILES, render_gif
+
+    config = EvalConfig(controller="scripted", seconds=0.5)
+    gif = render_gif(config, tmp_path / "g.gif", fps=20, width=64, height=48,
+                     tiles=tmp_path / "t.png", tile_start_s=0.1)
+    assert len(imageio.mimread(gif)) == 10  # 0.5 s at 20 frames/s
+    strip = imageio.imread(tmp_path / "t.png")
+    assert strip.shape[0] == 160 and strip.shape[1] == TILES * 200 + (TILES - 1) * 4
+    assert strip.std() > 0  # not a blank image
+
+
+def _trial(speed, cot, stride, peak, rms=3.0, fell=False):
+    return {"mean_speed_mps": speed, "cot": cot, "stride_length_m": stride,
+            "peak_leg_torque_nm": peak, "rms_leg_torque_nm": rms, "fell": fell}
+
+
+def test_study_comparison_against_the_claims_by_hand():
+    from stoch2_analysis.study import compare, comparison_rows
+
+    results = {
+        "active": {1.5: {"trials": [_trial(1.4, 0.5, 0.30, 5.0), _trial(1.6, 0.5, 0.30, 5.0)]},
+                   2.5: {"trials": [_trial(2.3, 1.0, 0.40, 5.0, fell=True)]}},
+        "rigid": {1.5: {"trials": [_trial(1.5, 1.0, 0.10, 7.0)]},
+                  2.5: {"trials": [_trial(1.8, 3.0, 0.20, 7.0)]}},
+    }
+    ours = compare(results)
+    assert ours["cot_ratio_rigid_to_spine"] == pytest.approx((2.0 + 3.0) / 2)
+    assert ours["stride_gain_at_1.5_percent"] == pytest.approx(200.0)
+    assert ours["peak_torque_change_percent"] == pytest.approx(100 * (5 / 7 - 1))
+    assert ours["top_speed_spine_mps"] == pytest.approx(1.5)  # 2.5's trial fell
+    assert ours["top_speed_rigid_mps"] == pytest.approx(1.8)
+    assert "| cot_ratio_rigid_to_spine | 2 | 2.50 |" in comparison_rows(ours)

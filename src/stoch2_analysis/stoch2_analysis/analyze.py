@@ -37,7 +37,8 @@ def recorded_settings(bag: Path) -> dict:
     params = yaml.safe_load(path.read_text()) or {}
     sim = params.get("sim_node", {}).get("ros__parameters", {})
     policy = params.get("policy_node", {}).get("ros__parameters", {})
-    return {"controller": policy.get("controller"), "spine": sim.get("spine_mode"),
+    return {"controller": policy.get("controller"), "v_des": policy.get("v_des"),
+            "spine": sim.get("spine_mode"),
             "seed": sim.get("seed"), "seconds": sim.get("duration_s"),
             "control_dt_s": sim.get("control_dt_s"), "mode": sim.get("mode")}
 

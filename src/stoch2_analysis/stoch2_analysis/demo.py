@@ -37,7 +37,8 @@ def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict
     sim.update(I.to_parameters(config.sim_config(0), settings))
     sim["duration_s"] = float(seconds)
     params["policy_node"]["ros__parameters"].update(controller=config.controller,
-                                                    spine_mode=config.spine)
+                                                    spine_mode=config.spine,
+                                                    v_des=float(config.v_des))
     return params
 
 
@@ -71,11 +72,13 @@ def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
     """The demo: the graph run, its summary.json, report and a gait GIF."""
     result, trace = run_graph(config, out, template)
     (out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
-    gif = render_gif(EvalConfig(controller=config.controller, spine=config.spine, seconds=3.0),
-                     out / "gait.gif")
+    short = EvalConfig(controller=config.controller, spine=config.spine, v_des=config.v_des,
+                       seconds=3.0)
+    gif = render_gif(short, out / "gait.gif", tiles=out / "gait_tiles.png")
     metrics = {f"{config.controller} ({config.spine})": {**result["per_trial"][0],
                                                           "falls": result["falls"]}}
-    write_report({label: trace for label in metrics}, metrics, out, gif=gif.name)
+    write_report({label: trace for label in metrics}, metrics, out, gif=gif.name,
+                 tiles="gait_tiles.png")
     return result
 
 
@@ -84,11 +87,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--controller", default=DEFAULT_CONTROLLER)
     ap.add_argument("--spine", choices=("active", "rigid"), default="active")
+    ap.add_argument("--v-des", type=float, default=2.0,
+                    help="command of a speed-conditioned policy [m/s]")
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--config", type=Path, default=Path("config/demo.yaml"))
     ap.add_argument("--out", type=Path, default=Path("runs/latest"))
     a = ap.parse_args(argv)
-    config = EvalConfig(controller=a.controller, spine=a.spine, seconds=a.seconds)
+    config = EvalConfig(controller=a.controller, spine=a.spine, v_des=a.v_des, seconds=a.seconds)
     print(f"demo: sim, policy ({a.controller}) and recorder in lockstep for {a.seconds} s ...",
           flush=True)
     try:
@@ -98,8 +103,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     print(format_summary(result))
     print(f"  bag             {a.out / 'bag'}  {result['topic_counts']}")
-    print(f"wrote {a.out / 'summary.json'}, {a.out / 'report.md'} (plots) and "
-          f"{a.out / 'gait.gif'}")
+    print(f"wrote {a.out / 'summary.json'}, {a.out / 'report.md'} (plots), "
+          f"{a.out / 'gait.gif'} and {a.out / 'gait_tiles.png'}")
     return 0
 
 

@@ -25,7 +25,8 @@ class EvalConfig:
 
     controller: str = "scripted"  # 'scripted', 'spine', 'rigid' or a policy file
     spine: str = "active"  # 'active' or 'rigid'
-    v_des: float = 2.0  # [m/s] commanded speed (recorded; scripted ignores it)
+    v_des: float = 2.0  # [m/s] commanded speed (input of speed-conditioned policies;
+    #                    fixed-speed controllers run their own speed and only record it)
     seconds: float = 10.0  # [s] simulated time per trial
     trials: int = 1
     seed: int = 0  # trial k uses seed + k
@@ -67,7 +68,7 @@ def run_trial(sim_config: SimConfig, controller: Controller, seconds: float,
 
 def evaluate(config: EvalConfig) -> dict:
     """Run all trials of `config` and aggregate them."""
-    controller = make_controller(config.controller)
+    controller = make_controller(config.controller, config.v_des)
     per_trial = [summarize(run_trial(config.sim_config(k), controller, config.seconds))
                  for k in range(config.trials)]
     return aggregate(per_trial, config)

@@ -138,8 +138,10 @@ def _cell(value, digits: int = 3) -> str:
 
 
 def write_report(traces: dict[str, Trace], metrics: dict[str, dict], out: Path,
-                 gif: str | None = None) -> Path:
-    """Write the plots and report.md into `out`; returns the report's path."""
+                 gif: str | None = None, tiles: str | None = None) -> Path:
+    """Write the plots and report.md into `out`; returns the report's path.
+
+    gif, tiles: names (in `out`) of the gait video and the gait tiles, linked if given."""
     out.mkdir(parents=True, exist_ok=True)
     have_all = all(tr.position is not None and tr.base_position is not None
                    and tr.orientation is not None for tr in traces.values())
@@ -157,6 +159,8 @@ def write_report(traces: dict[str, Trace], metrics: dict[str, dict], out: Path,
     lines = ["# Gait report", "", *rows, ""]
     if gif:
         lines += [f"Gait video: [{gif}]({gif})", ""]
+    if tiles:
+        lines += [f"One stride, side view: ![gait tiles]({tiles})", ""]
     lines += [f"![{name}]({p.name})" for name, p in plots.items()]
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")

@@ -5,9 +5,10 @@
 For each model (active spine, rigid) and target speed, `trials` runs of `seconds` go
 through sim, policy and recorder; the table (mean +- std over trials) and the plots
 (CoT, stride length and peak torque against speed; torque profiles) come from the bags.
-The controller of a (model, speed) is the per-speed policy
-stoch2_policy/policies/<spine|rigid>_v<speed>.pt when it exists, else the model's
-released policy; the table says which ran.
+The controller of a (model, speed) is, in this order: a per-speed policy
+stoch2_policy/policies/<spine|rigid>_v<speed>.pt (the study's way), the model's
+speed-conditioned policy <spine|rigid>_cmd.pt commanded to that speed (ours: one policy
+per model), else the model's fixed-speed policy; the table says which ran.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 
 from stoch2_analysis.demo import run_graph
 from stoch2_analysis.evaluate import EvalConfig
+from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
 from stoch2_policy.controllers import policy_path
 
@@ -39,14 +41,27 @@ class StudyConfig:
     models: tuple[str, ...] = ("active", "rigid")
     template: str = "config/demo.yaml"
     overrides: dict = field(default_factory=dict)  # model -> controller (tests, baselines)
+    tiles: bool = True  # gait GIF and tiles per model at the middle speed
 
 
 def controller_for(model: str, speed: float, config: StudyConfig) -> str:
-    """Per-speed policy if released, else the model's policy (or an override)."""
+    """Per-speed policy, else speed-conditioned, else fixed-speed (or an override)."""
     if model in config.overrides:
         return config.overrides[model]
     per_speed = policy_path(f"{MODELS[model]}_v{speed:g}")
-    return str(per_speed) if per_speed.is_file() else MODELS[model]
+    if per_speed.is_file():
+        return str(per_speed)
+    conditioned = f"{MODELS[model]}_cmd"
+    return conditioned if policy_path(conditioned).is_file() else MODELS[model]
+
+
+STUDY_CLAIMS = {  # the published study's headline comparisons (docs: shared facts)
+    "cot_ratio_rigid_to_spine": 2.0,
+    "stride_gain_at_1.5_percent": 200.0,
+    "peak_torque_change_percent": -30.0,
+    "top_speed_spine_mps": 2.1,
+    "top_speed_rigid_mps": 1.8,
+}
 
 
 def run_study(config: StudyConfig, out: Path) -> dict:
@@ -67,8 +82,58 @@ def run_study(config: StudyConfig, out: Path) -> dict:
                 print(f"study: {model} v_des {speed:g} trial {trial}: "
                       f"{result['mean_speed_mps']:.3f} m/s", flush=True)
             results.setdefault(model, {})[speed] = {"controller": controller, "trials": runs}
+        if config.tiles:
+            mid = config.speeds[len(config.speeds) // 2]
+            render_gif(EvalConfig(controller=controller_for(model, mid, config), spine=model,
+                                  v_des=mid, seconds=2.5), out / f"gait_{model}.gif",
+                       tiles=out / f"tiles_{model}_v{mid:g}.png")
     write_outputs(results, traces, config, out)
     return results
+
+
+def _mean_of(results: dict, model: str, speed: float, key: str) -> float:
+    return _stats(results[model][speed]["trials"], key)[0]
+
+
+def compare(results: dict) -> dict:
+    """Our numbers for each of the study's claims (spine = 'active', rigid = 'rigid').
+
+    Ratios are taken per target speed and averaged over the speeds both models ran;
+    the top speed is the fastest mean over a target speed's trials with no fall."""
+    if not {"active", "rigid"} <= set(results):
+        return {}
+    speeds = [v for v in results["active"] if v in results["rigid"]]
+
+    def ratio(key: str) -> list[float]:  # rigid / spine at each speed
+        return [_mean_of(results, "rigid", v, key) / _mean_of(results, "active", v, key)
+                for v in speeds]
+
+    ours = {"cot_ratio_rigid_to_spine": float(np.nanmean(ratio("cot"))),
+            "cot_ratio_per_speed": dict(zip(speeds, ratio("cot"), strict=True)),
+            "peak_torque_change_percent": float(np.nanmean(
+                [100.0 * (1.0 / r - 1.0) for r in ratio("peak_leg_torque_nm")])),
+            "rms_torque_change_percent": float(np.nanmean(
+                [100.0 * (1.0 / r - 1.0) for r in ratio("rms_leg_torque_nm")]))}
+    if 1.5 in speeds:
+        stride = ratio("stride_length_m")[speeds.index(1.5)]
+        ours["stride_gain_at_1.5_percent"] = 100.0 * (1.0 / stride - 1.0)
+    for model, name in MODELS.items():
+        clean = [_mean_of(results, model, v, "mean_speed_mps") for v in results[model]
+                 if not any(r["fell"] for r in results[model][v]["trials"])]
+        ours[f"top_speed_{name}_mps"] = float(max(clean)) if clean else float("nan")
+    return ours
+
+
+def comparison_rows(ours: dict) -> list[str]:
+    """Markdown table: the study's claim next to our number."""
+    rows = ["| claim | study | ours |", "|---|---|---|"]
+    for key, claim in STUDY_CLAIMS.items():
+        value = ours.get(key, float("nan"))
+        rows.append(f"| {key} | {claim:g} | {value:.2f} |")
+    if "rms_torque_change_percent" in ours:
+        rows.append(f"| rms_torque_change_percent | (not given) | "
+                    f"{ours['rms_torque_change_percent']:.2f} |")
+    return rows
 
 
 def _stats(runs: list[dict], key: str) -> tuple[float, float]:
@@ -94,8 +159,13 @@ def write_outputs(results: dict, traces: dict, config: StudyConfig, out: Path) -
     chosen = {f"{m} v{mid:g}": traces[(m, mid)] for m in config.models if (m, mid) in traces}
     if chosen:
         plots.append(plot_cycle_profiles(chosen, out / "torque_profiles.png"))
-    (out / "table.md").write_text("\n".join(["# Spine versus rigid", "", *rows, ""]
-                                            + [f"![{p.stem}]({p.name})" for p in plots]) + "\n")
+    ours = compare(results)
+    (out / "comparison.json").write_text(json.dumps(ours, indent=2, default=str) + "\n")
+    claims = ["", "## Against the study", "", *comparison_rows(ours), ""] if ours else []
+    tiles = [f"![{p.stem}]({p.name})" for p in sorted(out.glob("tiles_*.png"))]
+    (out / "table.md").write_text("\n".join(["# Spine versus rigid", "", *rows, *claims, ""]
+                                            + [f"![{p.stem}]({p.name})" for p in plots]
+                                            + tiles) + "\n")
 
 
 def plot_against_speed(results: dict, out: Path) -> list[Path]:

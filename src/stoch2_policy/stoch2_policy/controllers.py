@@ -15,8 +15,10 @@ import numpy as np
 from stoch2_policy.action import JointTargets, joint_targets
 from stoch2_policy.gait import BoundGait
 
-RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt"}
-"""Names of the released policies in stoch2_policy/policies/."""
+RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt",
+                     "spine_cmd": "spine_cmd.pt", "rigid_cmd": "rigid_cmd.pt"}
+"""Names of the released policies in stoch2_policy/policies/: fixed-speed (2.0 m/s) ones
+and speed-conditioned ones (`_cmd`, the target speed is an input)."""
 
 
 class Controller(Protocol):
@@ -29,6 +31,9 @@ class Controller(Protocol):
 
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
         """Physical 5-D action for this control step."""
+
+    def set_command(self, v_des: float) -> None:
+        """Commanded forward speed [m/s] (ignored by controllers that run one speed)."""
 
 
 @dataclass
@@ -45,6 +50,9 @@ class ScriptedBound:
         """The gait's action at `time_s`."""
         return self.gait.action(time_s)
 
+    def set_command(self, v_des: float) -> None:
+        """The scripted gait runs one speed: the command is ignored."""
+
 
 def command(controller: Controller, observation: np.ndarray, time_s: float,
             spine_mode: str) -> JointTargets:
@@ -59,10 +67,17 @@ def policy_path(name: str) -> Path:
     return Path(name)
 
 
-def make_controller(name: str) -> Controller:
-    """'scripted', a released policy name ('spine', 'rigid') or a policy file path."""
-    if name == "scripted":
-        return ScriptedBound()
-    from stoch2_policy.policy_file import load_policy  # torch only when needed
+def make_controller(name: str, v_des: float | None = None) -> Controller:
+    """'scripted', a released policy name (RELEASED_POLICIES) or a policy file path.
 
-    return load_policy(policy_path(name))
+    v_des: the commanded speed [m/s] for a speed-conditioned policy (ValueError outside
+    its trained range); None keeps the speed its file records."""
+    if name == "scripted":
+        controller: Controller = ScriptedBound()
+    else:
+        from stoch2_policy.policy_file import load_policy  # torch only when needed
+
+        controller = load_policy(policy_path(name))
+    if v_des is not None:
+        controller.set_command(v_des)
+    return controller

@@ -1,6 +1,7 @@
 """policy_node: answers each state on /joint_states + /imu/data with one /joint_commands.
 
     ros2 run stoch2_policy policy_node --ros-args -p controller:=scripted
+    ros2 param set /policy_node v_des 1.5     # live, for a speed-conditioned policy
 
 The command carries the stamp of the state it answers; the controller's time is that
 stamp in seconds (config.stamp_seconds, as the simulator keeps its own time), so lockstep
@@ -14,6 +15,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 
@@ -25,8 +27,9 @@ from stoch2_sim.config import stamp_seconds
 from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
 
 DEFAULTS = {
-    "controller": "scripted",  # 'scripted', 'spine', 'rigid' or a policy file
+    "controller": "scripted",  # 'scripted', a released policy name or a policy file
     "spine_mode": "active",  # must match the sim's spine_mode
+    "v_des": 2.0,  # [m/s] command of a speed-conditioned policy (others ignore it)
     "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
 }
 
@@ -49,8 +52,9 @@ class PolicyNode(Node):
     def __init__(self):
         super().__init__("policy_node")
         params = read_parameters(self, DEFAULTS)
-        self.controller = make_controller(params["controller"])
+        self.controller = make_controller(params["controller"], params["v_des"])
         self.spine_mode = params["spine_mode"]
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.stats_file = params["stats_file"]
         self.pub = self.create_publisher(JointState, I.JOINT_COMMANDS.name,
                                          qos_profile(I.JOINT_COMMANDS.qos))
@@ -62,6 +66,20 @@ class PolicyNode(Node):
         self.last_answered = -1
         self.answered = 0
         self.get_logger().info(f"controller {self.controller.name}, spine {self.spine_mode}")
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        """A new v_des takes effect at the next state; a bad one is refused with the reason."""
+        for param in params:
+            if param.name == "v_des":
+                try:
+                    self.controller.set_command(float(param.value))
+                except (TypeError, ValueError) as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+                self.get_logger().info(f"v_des {float(param.value):g} m/s")
+            elif param.name in DEFAULTS:
+                return SetParametersResult(successful=False,
+                                           reason=f"{param.name} is read at start only")
+        return SetParametersResult(successful=True)
 
     def _on_joints(self, msg: JointState) -> None:
         self.joints[_stamp(msg)] = msg
