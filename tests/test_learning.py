@@ -107,3 +107,31 @@ def test_corrupt_checkpoint_names_the_file(tmp_path):
     config = _tiny(tmp_path)
     with pytest.raises(ValueError, match=r"checkpoint.pt: cannot be read"):
         load_checkpoint(bad, config, PPO(ActorCritic(34, 5), config.ppo))
+
+
+def test_speed_conditioned_warm_start_trains_exports_and_resumes(tmp_path):
+    import json
+
+    from stoch2_policy.policy_file import load_policy
+
+    config = _tiny(tmp_path, speed_command=True, sigma=0.5, init_from="spine", critic_warmup=1,
+                   eval_every=2)
+    start = load_policy(_released("spine"))
+    provenance = train(config, tmp_path)
+    assert provenance["init_from"]["policy"] == "spine"
+    assert provenance["init_from"]["env_steps"] == start.metadata["env_steps"]
+    controller = load_policy(tmp_path / "policy.pt")
+    assert controller.takes_command and controller.metadata["obs_dim"] == 35
+    controller.set_command(1.0)
+    assert np.all(np.isfinite(controller.act(np.zeros(34, dtype=np.float32), 0.1)))
+    rows = (tmp_path / "curve.csv").read_text().strip().splitlines()
+    assert "0.5:" in rows[2] and "1.5:" in rows[2]  # the tracking check at three commands
+    resumed = train(TrainConfig(**{**config.__dict__, "steps": 512}), tmp_path, resume=True)
+    assert resumed["env_steps"] == 512
+    assert json.loads((tmp_path / "provenance.json").read_text())["init_from"]["policy"] == "spine"
+
+
+def _released(name):
+    from stoch2_policy.controllers import policy_path
+
+    return policy_path(name)
