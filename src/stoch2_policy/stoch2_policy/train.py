@@ -369,6 +369,10 @@ def plot_curve(csv_path: Path, png_path: Path) -> None:
           for s, r in zip(steps, rows, strict=True) if r["eval_speed_mps"]]
     if ev:
         ax1.plot(*zip(*ev, strict=True), "o-", label="evaluation (deterministic, 5 s)")
+    for v_des, points in _command_evals(steps, rows).items():
+        line, = ax1.plot(*zip(*points, strict=True), "o-", ms=3,
+                         label=f"evaluation at v_des {v_des:g}")
+        ax1.axhline(v_des, color=line.get_color(), ls=":", lw=1)
     ax1.set_xlabel("env steps [M]")
     ax1.set_ylabel("forward speed [m/s]")
     ax1.legend()
@@ -380,6 +384,16 @@ def plot_curve(csv_path: Path, png_path: Path) -> None:
     fig.tight_layout()
     fig.savefig(png_path, dpi=100)
     plt.close(fig)
+
+
+def _command_evals(steps: np.ndarray, rows: list[dict]) -> dict[float, list]:
+    """{v_des: [(steps, speed), ...]} from the eval_speeds column of a speed-conditioned run."""
+    out: dict[float, list] = {}
+    for s, r in zip(steps, rows, strict=True):
+        for item in filter(None, (r.get("eval_speeds") or "").split(";")):
+            v, speed = item.split(":")
+            out.setdefault(float(v), []).append((s, float(speed)))
+    return out
 
 
 def parse_args(argv: list[str] | None = None) -> tuple[TrainConfig, Path, bool]:
