@@ -118,7 +118,8 @@ def test_gait_gif_and_tiles_are_written(tmp_path):
 
 def _trial(speed, cot, stride, peak, rms=3.0, fell=False):
     return {"mean_speed_mps": speed, "cot": cot, "stride_length_m": stride,
-            "peak_leg_torque_nm": peak, "rms_leg_torque_nm": rms, "fell": fell}
+            "peak_leg_torque_nm": peak, "rms_leg_torque_nm": rms, "p95_leg_torque_nm": rms,
+            "fell": fell}
 
 
 def test_study_comparison_against_the_claims_by_hand():

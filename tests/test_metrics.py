@@ -71,6 +71,13 @@ def test_known_torque_trace_gives_known_peak_and_cycle_profile():
     assert mean[:, 1] == pytest.approx([-5.0] * 4) and std.max() == pytest.approx(0.0, abs=1e-9)
 
 
+def test_torque_percentile_and_time_at_limit_by_hand():
+    torque = np.array([[1.0, -7.0], [2.0, 6.9], [-3.0, 0.0], [4.0, 7.0]])
+    assert M.fraction_at_limit(torque, 7.0) == pytest.approx(3 / 8)  # 7.0, 6.9 (>= 6.86), 7.0
+    assert M.percentile_abs(torque, 50.0) == pytest.approx(3.5)  # |.| sorted: 0 1 2 3 4 6.9 7 7
+    assert M.percentile_abs(torque, 100.0) == pytest.approx(7.0)
+
+
 def test_feet_from_kinematics_match_the_simulator():
     from stoch2_policy.action import joint_targets
     from stoch2_policy.gait import BoundGait

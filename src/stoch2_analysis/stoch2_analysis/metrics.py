@@ -131,3 +131,13 @@ def cycle_profiles(signal: np.ndarray, starts: np.ndarray,
 def peak_abs(values: np.ndarray) -> np.ndarray:
     """Largest magnitude per column."""
     return np.abs(values).max(axis=0)
+
+
+def percentile_abs(values: np.ndarray, q: float) -> float:
+    """q-th percentile [%] of the magnitudes, over all samples and columns."""
+    return float(np.percentile(np.abs(values), q))
+
+
+def fraction_at_limit(values: np.ndarray, limit: float, tolerance: float = 0.02) -> float:
+    """Share of samples whose magnitude is within `tolerance` (relative) of `limit`."""
+    return float(np.mean(np.abs(values) >= (1.0 - tolerance) * limit))

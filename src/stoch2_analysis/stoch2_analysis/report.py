@@ -154,7 +154,8 @@ def write_report(traces: dict[str, Trace], metrics: dict[str, dict], out: Path,
     rows = ["| metric | " + " | ".join(traces) + " |", "|---|" + "---|" * len(traces)]
     for key in ("mean_speed_mps", "distance_m", "cot", "stride_length_m", "stride_frequency_hz",
                 "froude", "body_lengths_per_s", "com_height_m", "pair_phase_lag_deg",
-                "peak_leg_torque_nm", "rms_leg_torque_nm", "falls"):
+                "peak_leg_torque_nm", "p95_leg_torque_nm", "rms_leg_torque_nm",
+                "leg_torque_at_limit_fraction", "falls"):
         rows.append(f"| {key} | " + " | ".join(_cell(m.get(key)) for m in metrics.values()) + " |")
     lines = ["# Gait report", "", *rows, ""]
     if gif:

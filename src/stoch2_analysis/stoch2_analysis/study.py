@@ -26,8 +26,9 @@ from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
 from stoch2_policy.controllers import policy_path
 
-TABLE_KEYS = ("mean_speed_mps", "cot", "stride_length_m", "peak_leg_torque_nm",
-              "rms_leg_torque_nm", "froude", "body_lengths_per_s")
+TABLE_KEYS = ("mean_speed_mps", "cot", "stride_length_m", "stride_frequency_hz",
+              "peak_leg_torque_nm", "p95_leg_torque_nm", "rms_leg_torque_nm",
+              "leg_torque_at_limit_fraction", "froude", "body_lengths_per_s")
 MODELS = {"active": "spine", "rigid": "rigid"}
 
 
@@ -113,7 +114,9 @@ def compare(results: dict) -> dict:
             "peak_torque_change_percent": float(np.nanmean(
                 [100.0 * (1.0 / r - 1.0) for r in ratio("peak_leg_torque_nm")])),
             "rms_torque_change_percent": float(np.nanmean(
-                [100.0 * (1.0 / r - 1.0) for r in ratio("rms_leg_torque_nm")]))}
+                [100.0 * (1.0 / r - 1.0) for r in ratio("rms_leg_torque_nm")])),
+            "p95_torque_change_percent": float(np.nanmean(
+                [100.0 * (1.0 / r - 1.0) for r in ratio("p95_leg_torque_nm")]))}
     if 1.5 in speeds:
         stride = ratio("stride_length_m")[speeds.index(1.5)]
         ours["stride_gain_at_1.5_percent"] = 100.0 * (1.0 / stride - 1.0)
@@ -130,9 +133,9 @@ def comparison_rows(ours: dict) -> list[str]:
     for key, claim in STUDY_CLAIMS.items():
         value = ours.get(key, float("nan"))
         rows.append(f"| {key} | {claim:g} | {value:.2f} |")
-    if "rms_torque_change_percent" in ours:
-        rows.append(f"| rms_torque_change_percent | (not given) | "
-                    f"{ours['rms_torque_change_percent']:.2f} |")
+    for key in ("p95_torque_change_percent", "rms_torque_change_percent"):
+        if key in ours:
+            rows.append(f"| {key} | (not given) | {ours[key]:.2f} |")
     return rows
 
 

@@ -16,8 +16,8 @@ from stoch2_sim import robot as R
 
 METRIC_KEYS = ("mean_speed_mps", "distance_m", "froude", "body_lengths_per_s", "cot",
                "stride_length_m", "stride_frequency_hz", "pair_phase_lag_deg",
-               "com_height_m", "peak_leg_torque_nm", "rms_leg_torque_nm")
-
+               "com_height_m", "peak_leg_torque_nm", "rms_leg_torque_nm",
+               "p95_leg_torque_nm", "leg_torque_at_limit_fraction")
 
 
 def summarize(trace: Trace) -> dict:
@@ -50,6 +50,9 @@ def summarize(trace: Trace) -> dict:
         legs = [i for i in range(R.NUM_MOTORS) if i not in R.SPINE_INDEX]
         out["peak_leg_torque_nm"] = float(peaks[legs].max())
         out["rms_leg_torque_nm"] = float(np.sqrt(np.mean(trace.effort[:, legs] ** 2)))
+        out["p95_leg_torque_nm"] = M.percentile_abs(trace.effort[:, legs], 95.0)
+        out["leg_torque_at_limit_fraction"] = M.fraction_at_limit(trace.effort[:, legs],
+                                                                  R.TORQUE_LIMIT_NM)
     out["fell"] = trace.fell
     return out
 
@@ -87,7 +90,9 @@ def format_summary(result: dict) -> str:
         f"  cost of transp. {_fmt(result['cot'])}",
         f"  stride length   {_fmt(result['stride_length_m'], ' m')}"
         f"  at {_fmt(result['stride_frequency_hz'], ' Hz', 2)}",
-        f"  peak torque     {_fmt(result['peak_leg_torque_nm'], ' N m', 2)} (largest leg motor)",
+        f"  peak torque     {_fmt(result['peak_leg_torque_nm'], ' N m', 2)} (largest leg motor)"
+        f"  p95 {_fmt(result['p95_leg_torque_nm'], ' N m', 2)}"
+        f"  at limit {_fmt(result['leg_torque_at_limit_fraction'], '', 2)}",
         f"  rear-front lag  {_fmt(result['pair_phase_lag_deg'], ' deg', 0)}"
         "  (bound: pairs alternate, far from 0)",
         f"  falls           {result['falls']} of {result['trials']}",
