@@ -67,8 +67,12 @@ STUDY_CLAIMS = {  # the published study's headline comparisons (docs: shared fac
 
 def run_study(config: StudyConfig, out: Path) -> dict:
     """Run every trial; returns {model: {speed: {"trials": [...], "controller": ...}}}."""
+    from tqdm import tqdm
+
     results: dict = {}
     traces: dict = {}
+    bar = tqdm(total=len(config.models) * len(config.speeds) * config.trials, unit="trial",
+               desc="study", dynamic_ncols=True)
     for model in config.models:
         for speed in config.speeds:
             controller = controller_for(model, speed, config)
@@ -80,9 +84,12 @@ def run_study(config: StudyConfig, out: Path) -> dict:
                                           Path(config.template))
                 runs.append(result["per_trial"][0])
                 traces.setdefault((model, speed), trace)
-                print(f"study: {model} v_des {speed:g} trial {trial}: "
-                      f"{result['mean_speed_mps']:.3f} m/s", flush=True)
+                bar.update()
+                bar.write(f"study: {model} v_des {speed:g} trial {trial}: "
+                          f"{result['mean_speed_mps']:.3f} m/s"
+                          + (" (fell)" if result["falls"] else ""))
             results.setdefault(model, {})[speed] = {"controller": controller, "trials": runs}
+    bar.close()
         if config.tiles:
             mid = config.speeds[len(config.speeds) // 2]
             render_gif(EvalConfig(controller=controller_for(model, mid, config), spine=model,
