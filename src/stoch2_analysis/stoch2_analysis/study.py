@@ -90,8 +90,9 @@ def run_study(config: StudyConfig, out: Path) -> dict:
                           + (" (fell)" if result["falls"] else ""))
             results.setdefault(model, {})[speed] = {"controller": controller, "trials": runs}
     bar.close()
-        if config.tiles:
-            mid = config.speeds[len(config.speeds) // 2]
+    if config.tiles:
+        mid = config.speeds[len(config.speeds) // 2]
+        for model in config.models:
             render_gif(EvalConfig(controller=controller_for(model, mid, config), spine=model,
                                   v_des=mid, seconds=2.5), out / f"gait_{model}.gif",
                        tiles=out / f"tiles_{model}_v{mid:g}.png")
