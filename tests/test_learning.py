@@ -109,7 +109,7 @@ def test_corrupt_checkpoint_names_the_file(tmp_path):
         load_checkpoint(bad, config, PPO(ActorCritic(34, 5), config.ppo))
 
 
-def test_speed_conditioned_warm_start_trains_exports_and_resumes(tmp_path):
+def test_speed_conditioned_warm_start_trains_exports_and_resumes(tmp_path, monkeypatch):
     import json
 
     from stoch2_policy.policy_file import load_policy
@@ -126,9 +126,19 @@ def test_speed_conditioned_warm_start_trains_exports_and_resumes(tmp_path):
     assert np.all(np.isfinite(controller.act(np.zeros(34, dtype=np.float32), 0.1)))
     rows = (tmp_path / "curve.csv").read_text().strip().splitlines()
     assert "0.5:" in rows[2] and "1.5:" in rows[2]  # the tracking check at three commands
+    best = load_policy(tmp_path / "policy_best.pt").metadata["selected"]
+    assert best["update"] == 2 and best["eval_speeds"] == rows[2].split(",")[12]
     resumed = train(TrainConfig(**{**config.__dict__, "steps": 512}), tmp_path, resume=True)
     assert resumed["env_steps"] == 512
     assert json.loads((tmp_path / "provenance.json").read_text())["init_from"]["policy"] == "spine"
+
+    from stoch2_policy import release
+
+    monkeypatch.setattr(release, "policy_path", lambda name: tmp_path / "released" / f"{name}.pt")
+    written = release.release(tmp_path, "spine_cmd", best=True)
+    provenance = json.loads(written[-1].read_text())
+    assert provenance["selected"]["update"] == 2 and provenance["run"]["env_steps"] == 512
+    assert load_policy(written[0]).takes_command
 
 
 def _released(name):

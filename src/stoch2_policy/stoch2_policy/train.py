@@ -105,7 +105,8 @@ def load_checkpoint(path: Path, config: TrainConfig, ppo: PPO) -> dict:
     ppo.optimizer.load_state_dict(ckpt["optimizer"])
     return {"env_steps": int(ckpt["env_steps"]), "update": int(ckpt["update"]),
             "wall_s": float(ckpt["wall_s"]), "first_target": ckpt.get("first_target", ""),
-            "init_from": ckpt.get("init_from", "")}
+            "init_from": ckpt.get("init_from", ""),
+            "best_score": float(ckpt.get("best_score", float("inf")))}
 
 
 def save_checkpoint(path: Path, config: TrainConfig, ppo: PPO, progress: dict) -> None:
@@ -125,8 +126,9 @@ def _git_commit() -> str:
 
 
 def evaluate_speed(model: ActorCritic, config: TrainConfig, seconds: float = 5.0,
-                   v_des: float | None = None) -> float:
-    """Mean forward speed of the deterministic policy over one episode (0 on an early fall).
+                   v_des: float | None = None) -> tuple[float, bool]:
+    """(mean forward speed, fell?) of the deterministic policy over one episode; the speed
+    is 0 on an early fall.
 
     v_des: the command held for a speed-conditioned policy (default config.v_des)."""
     env = Stoch2BoundEnv(**{**asdict(config.env_config()), "episode_steps": int(seconds * 100)})
@@ -141,19 +143,24 @@ def evaluate_speed(model: ActorCritic, config: TrainConfig, seconds: float = 5.0
         done = term or trunc
     speed = (float(env._sim.state.base_position[0]) - x0) / (steps * 0.01)
     env.close()
-    return speed if not term else 0.0
+    return (0.0, True) if term else (speed, False)
 
 
 def evaluate(model: ActorCritic, config: TrainConfig) -> dict:
-    """The periodic deterministic check: speed at v_des, or tracking over EVAL_COMMANDS."""
+    """The periodic deterministic check: speed at v_des, or tracking over EVAL_COMMANDS.
+
+    "score" ranks checks for policy_best.pt: the speed error [m/s], infinite on a fall."""
     if not config.speed_command:
-        speed = round(evaluate_speed(model, config), 3)
-        return {"eval_speed_mps": speed, "reached": speed >= config.v_des}
-    speeds = {v: evaluate_speed(model, config, v_des=v) for v in EVAL_COMMANDS}
-    error = float(np.mean([abs(s - v) for v, s in speeds.items()]))
+        speed, fell = evaluate_speed(model, config)
+        return {"eval_speed_mps": round(speed, 3), "reached": speed >= config.v_des,
+                "score": np.inf if fell else abs(speed - config.v_des)}
+    runs = {v: evaluate_speed(model, config, v_des=v) for v in EVAL_COMMANDS}
+    error = float(np.mean([abs(s - v) for v, (s, _) in runs.items()]))
+    fell = any(f for _, f in runs.values())
     return {"eval_track_error_mps": round(error, 3),
-            "eval_speeds": ";".join(f"{v:g}:{s:.3f}" for v, s in speeds.items()),
-            "reached": error <= TRACK_TARGET_MPS}
+            "eval_speeds": ";".join(f"{v:g}:{s:.3f}" for v, (s, _) in runs.items()),
+            "reached": error <= TRACK_TARGET_MPS and not fell,
+            "score": np.inf if fell else error}
 
 
 class Rollout:
@@ -214,7 +221,10 @@ def _count_episodes(episodes: dict, reward: np.ndarray, ended: np.ndarray) -> No
 
 
 def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
-    """Run PPO; writes checkpoint.pt, policy.pt, curve.csv, provenance.json under `out`."""
+    """Run PPO; writes checkpoint.pt, policy.pt, curve.csv, provenance.json under `out`.
+
+    policy_best.pt is the policy at the periodic check with the smallest speed error and
+    no fall (its metadata says which check, under "selected"); policy.pt is the last."""
     from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
 
@@ -226,7 +236,8 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
     model = ActorCritic(config.env_config().obs_dim, ACTION_DIM,
                         init_log_std=config.ppo.init_log_std)
     ckpt_path = out / "checkpoint.pt"
-    progress = {"env_steps": 0, "update": 0, "wall_s": 0.0, "first_target": "", "init_from": ""}
+    progress = {"env_steps": 0, "update": 0, "wall_s": 0.0, "first_target": "", "init_from": "",
+                "best_score": float("inf")}
     if config.init_from and not (resume and ckpt_path.exists()):
         command_range = (config.v_des_min, config.v_des_max) if config.speed_command else None
         meta = warm_start(model, policy_path(config.init_from), command_range)
@@ -280,10 +291,18 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
             episodes["done_lengths"].clear()
             if progress["update"] % config.eval_every == 0:
                 check = evaluate(model, config)
-                row.update({k: v for k, v in check.items() if k != "reached"})
+                row.update({k: v for k, v in check.items() if k not in ("reached", "score")})
                 if check["reached"] and not progress["first_target"]:
                     progress["first_target"] = json.dumps(
                         {"env_steps": progress["env_steps"], "wall_s": progress["wall_s"]})
+                if check["score"] < progress["best_score"]:
+                    progress["best_score"] = float(check["score"])
+                    best = {"update": progress["update"], "env_steps": progress["env_steps"],
+                            "score": check["score"], **{k: row[k] for k in (
+                                "eval_speed_mps", "eval_track_error_mps", "eval_speeds")}}
+                    export_policy(model, out / "policy_best.pt",
+                                  {**_provenance(config, progress, False, commit),
+                                   "selected": best})
             curve.writerow(row)
             curve_file.flush()
             for key, value in row.items():
