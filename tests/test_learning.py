@@ -145,3 +145,34 @@ def _released(name):
     from stoch2_policy.controllers import policy_path
 
     return policy_path(name)
+
+
+def test_pick_policy_validates_the_checks_and_writes_policy_best(tmp_path):
+    from stoch2_analysis.pick_policy import PickConfig, pick
+    from stoch2_policy.policy_file import load_policy
+
+    config = _tiny(tmp_path, speed_command=True, init_from="spine", critic_warmup=1,
+                   steps=512, eval_every=2)
+    train(config, tmp_path)
+    assert sorted(p.name for p in (tmp_path / "checks").iterdir()) == ["u2.pt", "u4.pt"]
+    logged = []
+    selected = pick(tmp_path, PickConfig(candidates=2, speeds=(1.0,), seeds=(100,),
+                                         seconds=0.3), log=logged.append)
+    assert set(selected["validation"]) <= {2, 4} and len(logged) == len(selected["validation"])
+    assert selected["update"] == min(selected["validation"],
+                                     key=lambda u: selected["validation"][u]["score"])
+    meta = load_policy(tmp_path / "policy_best.pt").metadata
+    assert meta["selected"]["update"] == selected["update"]
+    assert meta["env_steps"] == 256 * selected["update"] // 2
+
+
+def test_pick_policy_without_a_clean_check_is_a_clear_error(tmp_path):
+    from stoch2_analysis.pick_policy import PickConfig, pick
+
+    (tmp_path / "checks").mkdir()
+    (tmp_path / "provenance.json").write_text("{}")
+    (tmp_path / "curve.csv").write_text("update,eval_speeds,eval_track_error_mps\n"
+                                        "2,0.5:0.000;1.5:1.2,0.5\n")
+    (tmp_path / "checks" / "u2.pt").write_bytes(b"")
+    with pytest.raises(ValueError, match="no periodic check without a fall"):
+        pick(tmp_path, PickConfig())

@@ -17,6 +17,7 @@ import csv
 import json
 import os
 import platform
+import shutil
 import signal
 import subprocess
 import sys
@@ -224,7 +225,8 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
     """Run PPO; writes checkpoint.pt, policy.pt, curve.csv, provenance.json under `out`.
 
     policy_best.pt is the policy at the periodic check with the smallest speed error and
-    no fall (its metadata says which check, under "selected"); policy.pt is the last."""
+    no fall (its metadata says which check, under "selected"); policy.pt is the last;
+    checks/u<update>.pt keeps the checkpoint of every periodic check."""
     from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
 
@@ -309,6 +311,9 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
                 if isinstance(value, float):
                     writer.add_scalar(f"train/{key}", value, progress["env_steps"])
             save_checkpoint(ckpt_path, config, ppo, progress)
+            if row["eval_speed_mps"] != "" or row["eval_track_error_mps"] != "":
+                (out / "checks").mkdir(exist_ok=True)  # for stoch2_analysis.pick_policy
+                shutil.copyfile(ckpt_path, out / "checks" / f"u{progress['update']}.pt")
             bar.update(T * config.envs)
             bar.set_postfix(speed=f"{row['speed_mps']:.2f}",
                             eval=row["eval_speed_mps"] or row["eval_track_error_mps"],

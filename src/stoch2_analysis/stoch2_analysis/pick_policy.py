@@ -1,0 +1,135 @@
+"""Pick the policy to release from a training run's periodic checks, on held-out trials.
+
+    python -m stoch2_analysis.pick_policy runs/train_spine_cmd --candidates 6
+    python -m stoch2_policy.release runs/train_spine_cmd spine_cmd --best
+
+The periodic check in training is one 5 s episode per command (seed 12345), too noisy to
+choose by alone. Here the `candidates` checks with the best check score (no fall) are
+re-run for `seconds` at every v_des in `speeds` with the `seeds` given (keep them apart
+from the study's seeds 0-4); score = mean |speed - v_des| + `fall_penalty` per fall.
+The winner is written as RUN/policy_best.pt with the run's provenance, its own steps and
+wall time, and under "selected" how it was chosen and every candidate's validation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from stoch2_analysis.evaluate import EvalConfig, run_trial
+from stoch2_analysis.summary import summarize
+from stoch2_policy.policy_file import PolicyController, export_policy, load_policy
+from stoch2_policy.ppo import ActorCritic
+
+
+@dataclass(frozen=True)
+class PickConfig:
+    """How candidates are chosen and validated."""
+
+    candidates: int = 6
+    speeds: tuple[float, ...] = (0.5, 1.0, 1.5, 2.0, 2.5)  # [m/s]
+    seeds: tuple[int, ...] = (100, 101)
+    seconds: float = 10.0  # [s]
+    fall_penalty: float = 1.0  # [m/s] added to the score per fall
+
+
+def check_score(row: dict) -> float:
+    """A curve row's periodic-check score: speed error [m/s], infinite on a fall."""
+    if row.get("eval_speeds"):
+        speeds = [float(x.split(":")[1]) for x in row["eval_speeds"].split(";")]
+        return np.inf if 0.0 in speeds else float(row["eval_track_error_mps"])
+    if row.get("eval_speed_mps"):
+        return np.inf if float(row["eval_speed_mps"]) == 0.0 else 0.0  # no target here
+    return np.inf
+
+
+def _model(checkpoint: Path) -> tuple[ActorCritic, dict]:
+    ckpt = torch.load(checkpoint, map_location="cpu", weights_only=True)
+    obs_dim = ckpt["model"]["normalizer.mean"].shape[0]
+    model = ActorCritic(obs_dim, ckpt["model"]["log_std"].shape[0])
+    model.load_state_dict(ckpt["model"])
+    return model, ckpt
+
+
+def validate(controller: PolicyController, spine: str, config: PickConfig) -> dict:
+    """Speeds reached, falls and score of one candidate."""
+    speeds: dict[float, list[float]] = {}
+    falls = 0
+    for v in config.speeds:
+        controller.set_command(v)
+        for seed in config.seeds:
+            metrics = summarize(run_trial(EvalConfig(spine=spine, seed=seed).sim_config(0),
+                                          controller, config.seconds))
+            falls += bool(metrics["fell"])
+            speeds.setdefault(v, []).append(round(metrics["mean_speed_mps"], 3))
+    error = float(np.mean([abs(s - v) for v, ss in speeds.items() for s in ss]))
+    return {"score": error + config.fall_penalty * falls, "mean_abs_error_mps": error,
+            "falls": falls, "speeds": speeds}
+
+
+def pick(run: Path, config: PickConfig, log=print) -> dict:
+    """Validate the best checks of `run` and write RUN/policy_best.pt; returns "selected"."""
+    provenance = json.loads((run / "provenance.json").read_text())
+    with (run / "curve.csv").open() as f:
+        rows = {int(r["update"]): r for r in csv.DictReader(f)}
+    checks = {int(p.stem[1:]): p for p in (run / "checks").glob("u*.pt")}
+    ranked = sorted((check_score(rows[u]), u) for u in checks if u in rows)
+    chosen = [u for s, u in ranked[:config.candidates] if np.isfinite(s)]
+    if not chosen:
+        raise ValueError(f"{run}: no periodic check without a fall to choose from")
+    results = {}
+    for u in chosen:
+        model, ckpt = _model(checks[u])
+        tmp = run / "checks" / f"policy_u{u}.pt"
+        export_policy(model, tmp, provenance)
+        results[u] = {**validate(load_policy(tmp), provenance["spine"], config),
+                      "env_steps": int(ckpt["env_steps"]), "check": rows[u].get("eval_speeds")}
+        tmp.unlink()
+        log(f"update {u}: score {results[u]['score']:.3f}, falls {results[u]['falls']}, "
+            f"speeds {results[u]['speeds']}")
+    best = min(results, key=lambda u: results[u]["score"])
+    model, ckpt = _model(checks[best])
+    selected = {"update": best, "env_steps": int(ckpt["env_steps"]),
+                "wall_s": round(float(ckpt["wall_s"]), 1),
+                "how": (f"best of the {len(chosen)} periodic checks with the best check scores,"
+                        f" re-run {config.seconds:g} s at v_des {list(config.speeds)} with seeds"
+                        f" {list(config.seeds)}; score = mean |speed - v_des| +"
+                        f" {config.fall_penalty:g} per fall"),
+                "validation": results}
+    export_policy(model, run / "policy_best.pt",
+                  {**provenance, "env_steps": selected["env_steps"],
+                   "wall_s": selected["wall_s"], "selected": selected})
+    return selected
+
+
+def main(argv: list[str] | None = None) -> int:
+    """CLI entry point."""
+    d = PickConfig()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run", type=Path, help="training output folder (with checks/)")
+    ap.add_argument("--candidates", type=int, default=d.candidates)
+    ap.add_argument("--speeds", type=float, nargs="+", default=list(d.speeds))
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(d.seeds))
+    ap.add_argument("--seconds", type=float, default=d.seconds)
+    a = ap.parse_args(argv)
+    config = PickConfig(candidates=a.candidates, speeds=tuple(a.speeds), seeds=tuple(a.seeds),
+                        seconds=a.seconds)
+    try:
+        selected = pick(a.run, config)
+    except (ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"picked update {selected['update']} ({selected['env_steps']} steps): "
+          f"{json.dumps(selected['validation'][selected['update']])}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
