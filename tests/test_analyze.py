@@ -100,6 +100,13 @@ def test_study_runs_through_the_graph_and_writes_its_table(tmp_path):
     table = (tmp_path / "table.md").read_text()
     assert "| active | 1 | scripted | 0 |" in table
     assert (tmp_path / "against_speed.png").is_file()
+    from stoch2_analysis.study import rebuild
+
+    again = rebuild(config, tmp_path)  # the same numbers from the kept bags alone
+    assert again["active"][1.0]["trials"][0]["cot"] == results["active"][1.0]["trials"][0]["cot"]
+    assert (tmp_path / "table.md").read_text() == table
+    with pytest.raises(ValueError, match="no study bags"):
+        rebuild(config, tmp_path / "empty")
 
 
 def test_gait_gif_and_tiles_are_written(tmp_path):

@@ -16,10 +16,22 @@ def test_released_policy_has_provenance_and_stays_small(name):
     for key in ("commit", "seed", "env_steps", "wall_s", "cores", "train_config"):
         assert key in provenance, key
     assert path.with_name(f"{name}.curve.csv").is_file()
-    assert make_controller(name).metadata["spine"] == ("active" if name == "spine" else "rigid")
+    assert make_controller(name).metadata["spine"] == ("active" if name.startswith("spine")
+                                                       else "rigid")
 
 
 def test_spine_policy_still_runs_forward_fast():
     result = evaluate(EvalConfig(controller="spine", spine="active", v_des=2.0, seconds=3.0))
     assert result["falls"] == 0
     assert result["mean_speed_mps"] >= 1.5
+
+
+@pytest.mark.parametrize(("name", "spine", "fast_at_least"), [("rigid_cmd", "rigid", 1.5),
+                                                                ("spine_cmd", "active", 1.15)])
+def test_speed_conditioned_policies_follow_the_command(name, spine, fast_at_least):
+    # measured at release (3 s, seed 0): rigid_cmd 0.96 / 1.77 m/s, spine_cmd 1.04 / 1.28 m/s
+    slow = evaluate(EvalConfig(controller=name, spine=spine, v_des=1.0, seconds=3.0))
+    fast = evaluate(EvalConfig(controller=name, spine=spine, v_des=2.0, seconds=3.0))
+    assert slow["falls"] == 0 and fast["falls"] == 0
+    assert 0.7 <= slow["mean_speed_mps"] <= 1.3
+    assert fast["mean_speed_mps"] >= fast_at_least

@@ -15,20 +15,24 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
 
+from stoch2_analysis.bag import read_trace
 from stoch2_analysis.demo import run_graph
 from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
+from stoch2_analysis.summary import summarize
 from stoch2_policy.controllers import policy_path
 
 TABLE_KEYS = ("mean_speed_mps", "cot", "stride_length_m", "stride_frequency_hz",
               "peak_leg_torque_nm", "p95_leg_torque_nm", "rms_leg_torque_nm",
-              "leg_torque_at_limit_fraction", "froude", "body_lengths_per_s")
+              "leg_torque_at_limit_fraction", "spine_work_share", "froude", "body_lengths_per_s")
 MODELS = {"active": "spine", "rigid": "rigid"}
 
 
@@ -96,6 +100,29 @@ def run_study(config: StudyConfig, out: Path) -> dict:
             render_gif(EvalConfig(controller=controller_for(model, mid, config), spine=model,
                                   v_des=mid, seconds=2.5), out / f"gait_{model}.gif",
                        tiles=out / f"tiles_{model}_v{mid:g}.png")
+    write_outputs(results, traces, config, out)
+    return results
+
+
+def rebuild(config: StudyConfig, out: Path) -> dict:
+    """Results from the bags a study kept under `out` (no new runs): re-analyse the logs."""
+    results: dict = {}
+    traces: dict = {}
+    for model in config.models:
+        for speed in config.speeds:
+            folders = sorted((out / model / f"v{speed:g}").glob("trial*"))
+            if not folders:
+                continue
+            runs = []
+            for folder in folders:
+                trace = read_trace(folder / "bag")
+                runs.append(summarize(trace))
+                traces.setdefault((model, speed), trace)
+            params = yaml.safe_load((folders[0] / "params.yaml").read_text())
+            controller = params["policy_node"]["ros__parameters"]["controller"]
+            results.setdefault(model, {})[speed] = {"controller": controller, "trials": runs}
+    if not results:
+        raise ValueError(f"{out}: no study bags (model/v<speed>/trial<k>/bag) to rebuild from")
     write_outputs(results, traces, config, out)
     return results
 
@@ -210,11 +237,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=d.seconds)
     ap.add_argument("--controller", help="run this controller for both models (a baseline)")
     ap.add_argument("--out", type=Path, default=Path("runs/study"))
+    ap.add_argument("--rebuild", action="store_true",
+                    help="no new runs: re-analyse the bags already under --out")
     a = ap.parse_args(argv)
     overrides = {m: a.controller for m in d.models} if a.controller else {}
     config = StudyConfig(speeds=tuple(a.speeds), trials=a.trials, seconds=a.seconds,
                          overrides=overrides)
-    run_study(config, a.out)
+    if a.rebuild:
+        try:
+            rebuild(config, a.out)
+        except (ValueError, OSError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    else:
+        run_study(config, a.out)
     print(f"wrote {a.out / 'table.md'}")
     return 0
 

@@ -17,7 +17,7 @@ from stoch2_sim import robot as R
 METRIC_KEYS = ("mean_speed_mps", "distance_m", "froude", "body_lengths_per_s", "cot",
                "stride_length_m", "stride_frequency_hz", "pair_phase_lag_deg",
                "com_height_m", "peak_leg_torque_nm", "rms_leg_torque_nm",
-               "p95_leg_torque_nm", "leg_torque_at_limit_fraction")
+               "p95_leg_torque_nm", "leg_torque_at_limit_fraction", "spine_work_share")
 
 
 def summarize(trace: Trace) -> dict:
@@ -34,6 +34,9 @@ def summarize(trace: Trace) -> dict:
         if trace.effort is not None and trace.velocity is not None:
             work = M.positive_work_j(trace.effort, trace.velocity, t)
             out["cot"] = M.cost_of_transport(work, M.distance_m(x))
+            spine = list(R.SPINE_INDEX)
+            spine_work = M.positive_work_j(trace.effort[:, spine], trace.velocity[:, spine], t)
+            out["spine_work_share"] = spine_work / work if work > 0 else None
     if trace.position is not None and len(t) > 8:
         front = trace.position[:, R.HIP_INDEX["fl"]]
         back = trace.position[:, R.HIP_INDEX["bl"]]
