@@ -235,6 +235,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", default=list(d.speeds))
     ap.add_argument("--trials", type=int, default=d.trials)
     ap.add_argument("--seconds", type=float, default=d.seconds)
+    ap.add_argument("--models", nargs="+", choices=d.models, default=list(d.models),
+                    help="run only these (with --rebuild: the table takes every model's bags)")
     ap.add_argument("--controller", help="run this controller for both models (a baseline)")
     ap.add_argument("--out", type=Path, default=Path("runs/study"))
     ap.add_argument("--rebuild", action="store_true",
@@ -242,7 +244,8 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     overrides = {m: a.controller for m in d.models} if a.controller else {}
     config = StudyConfig(speeds=tuple(a.speeds), trials=a.trials, seconds=a.seconds,
-                         overrides=overrides)
+                         overrides=overrides,
+                         models=d.models if a.rebuild else tuple(a.models))
     if a.rebuild:
         try:
             rebuild(config, a.out)

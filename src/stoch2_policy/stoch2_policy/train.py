@@ -442,11 +442,12 @@ def parse_args(argv: list[str] | None = None) -> tuple[TrainConfig, Path, bool]:
     ap.add_argument("--critic-warmup", type=int, default=None,
                     help="updates that fit only the critic (default 3 with --init-from)")
     ap.add_argument("--init-log-std", type=float, default=d.ppo.init_log_std)
+    ap.add_argument("--lr", type=float, default=d.ppo.lr, help="Adam learning rate")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     a = ap.parse_args(argv)
     ppo = PPOConfig(**{**asdict(d.ppo), "steps_per_env": a.steps_per_env,
-                       "init_log_std": a.init_log_std})
+                       "init_log_std": a.init_log_std, "lr": a.lr})
     warmup = a.critic_warmup if a.critic_warmup is not None else (3 if a.init_from else 0)
     config = TrainConfig(spine=a.spine, v_des=a.v_des, steps=a.steps, envs=a.envs, seed=a.seed,
                          prior=a.prior, eval_every=a.eval_every, sigma=a.sigma,
