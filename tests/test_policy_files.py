@@ -71,16 +71,19 @@ def test_wrong_joint_order_is_named(good, tmp_path):
         read_policy(bad)
 
 
-def test_ctrl_c_during_training_leaves_a_usable_checkpoint(tmp_path):
-    cmd = [sys.executable, "-m", "stoch2_policy.train", "--steps", "100000", "--envs", "1",
-           "--steps-per-env", "128", "--eval-every", "1000", "--out", str(tmp_path)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+@pytest.mark.parametrize("envs", [1, 2])
+def test_ctrl_c_during_training_leaves_a_usable_checkpoint(tmp_path, envs):
+    cmd = [sys.executable, "-m", "stoch2_policy.train", "--steps", "100000", "--envs",
+           str(envs), "--steps-per-env", "128", "--eval-every", "1000", "--out", str(tmp_path)]
+    # its own process group, signalled as a whole like a terminal's Ctrl-C (workers too)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
     ckpt = tmp_path / "checkpoint.pt"
     deadline = time.time() + 60
     while not ckpt.exists() and time.time() < deadline:
         time.sleep(0.2)
     assert ckpt.exists()
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err.decode()[-500:]
     state = torch.load(ckpt, weights_only=True)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import multiprocessing
 import os
 import platform
 import shutil
@@ -72,7 +73,13 @@ class TrainConfig:
 
 
 def _make_env(env_config: EnvConfig):
-    return lambda: Stoch2BoundEnv(**asdict(env_config))
+    def make() -> Stoch2BoundEnv:
+        if multiprocessing.parent_process() is not None:  # a worker: the main process stops
+            for sig in (signal.SIGINT, signal.SIGTERM):  # it (a terminal's Ctrl-C reaches
+                signal.signal(sig, signal.SIG_IGN)  # the whole process group)
+        return Stoch2BoundEnv(**asdict(env_config))
+
+    return make
 
 
 def make_vector_env(config: TrainConfig) -> gym.vector.VectorEnv:
