@@ -135,7 +135,8 @@ def test_study_comparison_against_the_claims_by_hand():
     results = {
         "active": {1.5: {"trials": [_trial(1.4, 0.5, 0.30, 5.0), _trial(1.6, 0.5, 0.30, 5.0)]},
                    2.5: {"trials": [_trial(2.3, 1.0, 0.40, 5.0, fell=True)]}},
-        "rigid": {1.5: {"trials": [_trial(1.5, 1.0, 0.10, 7.0)]},
+        "rigid": {1.5: {"trials": [_trial(1.5, 1.0, 0.10, 7.0),
+                                   _trial(0.2, 9.0, 0.05, 7.0, fell=True)]},  # left out
                   2.5: {"trials": [_trial(1.8, 3.0, 0.20, 7.0)]}},
     }
     ours = compare(results)
@@ -143,5 +144,5 @@ def test_study_comparison_against_the_claims_by_hand():
     assert ours["stride_gain_at_1.5_percent"] == pytest.approx(200.0)
     assert ours["peak_torque_change_percent"] == pytest.approx(100 * (5 / 7 - 1))
     assert ours["top_speed_spine_mps"] == pytest.approx(1.5)  # 2.5's trial fell
-    assert ours["top_speed_rigid_mps"] == pytest.approx(1.8)
+    assert ours["top_speed_rigid_mps"] == pytest.approx(1.8)  # 1.5 had a fall
     assert "| cot_ratio_rigid_to_spine | 2 | 2.50 |" in comparison_rows(ours)

@@ -29,7 +29,7 @@ def test_spine_policy_still_runs_forward_fast():
 @pytest.mark.parametrize(("name", "spine", "fast_at_least"), [("rigid_cmd", "rigid", 1.5),
                                                                 ("spine_cmd", "active", 1.15)])
 def test_speed_conditioned_policies_follow_the_command(name, spine, fast_at_least):
-    # measured at release (3 s, seed 0): rigid_cmd 0.96 / 1.77 m/s, spine_cmd 1.04 / 1.28 m/s
+    # measured at release (3 s, seed 0): rigid_cmd 0.96 / 1.77 m/s, spine_cmd 0.82 / 1.39 m/s
     slow = evaluate(EvalConfig(controller=name, spine=spine, v_des=1.0, seconds=3.0))
     fast = evaluate(EvalConfig(controller=name, spine=spine, v_des=2.0, seconds=3.0))
     assert slow["falls"] == 0 and fast["falls"] == 0

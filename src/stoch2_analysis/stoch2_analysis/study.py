@@ -175,7 +175,10 @@ def comparison_rows(ours: dict) -> list[str]:
 
 
 def _stats(runs: list[dict], key: str) -> tuple[float, float]:
-    values = [r[key] for r in runs if r.get(key) is not None and not np.isnan(r[key])]
+    """Mean and std over the trials that did not fall (over all of them if every one fell):
+    a gait's cost or stride is not that of the stumble that ended a trial early."""
+    standing = [r for r in runs if not r.get("fell")] or runs
+    values = [r[key] for r in standing if r.get(key) is not None and not np.isnan(r[key])]
     return (float(np.mean(values)), float(np.std(values))) if values else (np.nan, np.nan)
 
 
