@@ -11,6 +11,7 @@ import argparse
 import json
 import shutil
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import yaml
@@ -72,9 +73,8 @@ def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
     """The demo: the graph run, its summary.json, report and a gait GIF."""
     result, trace = run_graph(config, out, template)
     (out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
-    short = EvalConfig(controller=config.controller, spine=config.spine, v_des=config.v_des,
-                       seconds=3.0)
-    gif = render_gif(short, out / "gait.gif", tiles=out / "gait_tiles.png")
+    gif = render_gif(replace(config, seconds=3.0), out / "gait.gif",
+                     tiles=out / "gait_tiles.png")
     metrics = {f"{config.controller} ({config.spine})": {**result["per_trial"][0],
                                                           "falls": result["falls"]}}
     write_report({label: trace for label in metrics}, metrics, out, gif=gif.name,

@@ -27,6 +27,7 @@ from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_policy.policy_file import PolicyController, export_policy, load_policy
 from stoch2_policy.ppo import ActorCritic
+from stoch2_policy.train import check_score
 
 
 @dataclass(frozen=True)
@@ -38,16 +39,6 @@ class PickConfig:
     seeds: tuple[int, ...] = (100, 101)
     seconds: float = 10.0  # [s]
     fall_penalty: float = 1.0  # [m/s] added to the score per fall
-
-
-def check_score(row: dict) -> float:
-    """A curve row's periodic-check score: speed error [m/s], infinite on a fall."""
-    if row.get("eval_speeds"):
-        speeds = [float(x.split(":")[1]) for x in row["eval_speeds"].split(";")]
-        return np.inf if 0.0 in speeds else float(row["eval_track_error_mps"])
-    if row.get("eval_speed_mps"):
-        return np.inf if float(row["eval_speed_mps"]) == 0.0 else 0.0  # no target here
-    return np.inf
 
 
 def _model(checkpoint: Path) -> tuple[ActorCritic, dict]:
@@ -80,7 +71,8 @@ def pick(run: Path, config: PickConfig, log=print) -> dict:
     with (run / "curve.csv").open() as f:
         rows = {int(r["update"]): r for r in csv.DictReader(f)}
     checks = {int(p.stem[1:]): p for p in (run / "checks").glob("u*.pt")}
-    ranked = sorted((check_score(rows[u]), u) for u in checks if u in rows)
+    ranked = sorted((check_score(rows[u], provenance.get("v_des", 2.0)), u)
+                    for u in checks if u in rows)
     chosen = [u for s, u in ranked[:config.candidates] if np.isfinite(s)]
     if not chosen:
         raise ValueError(f"{run}: no periodic check without a fall to choose from")

@@ -19,6 +19,7 @@ from stoch2_sim.simulator import Simulator
 TILES = 8  # frames in the gait tiles
 TILE_EVERY = 3  # control steps between tiles (8 x 30 ms: about one stride at 4-5 Hz)
 TILE_START_S = 2.0  # [s] first tile (steady gait)
+TILE_SIZE = (200, 160)  # [px] width, height of one tile
 
 
 def _frame(sim: Simulator, width: int, height: int, yaw_deg: float = 20.0,
@@ -51,7 +52,7 @@ def render_gif(config: EvalConfig, out: Path, fps: int = 20, width: int = 360,
             frames.append(_frame(sim, width, height))
         k = step - first_tile
         if tiles is not None and k >= 0 and k % TILE_EVERY == 0 and len(tile_frames) < TILES:
-            tile_frames.append(_frame(sim, 200, 160, yaw_deg=0.0, distance_m=0.75))
+            tile_frames.append(_frame(sim, *TILE_SIZE, yaw_deg=0.0, distance_m=0.75))
 
     controller = make_controller(config.controller, config.v_des)
     run_trial(sim_config, controller, config.seconds, watch=grab)

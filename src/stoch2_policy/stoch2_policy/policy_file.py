@@ -21,6 +21,8 @@ from stoch2_policy.ppo import ActorCritic, Normalizer, mlp
 from stoch2_sim import robot as R
 
 FORMAT = "stoch2-policy/1"
+STRUCTURE_KEYS = ("obs_dim", "action_dim", "hidden", "joint_order", "obs_names", "commands")
+"""Metadata that describes the network (export_policy writes it); the rest is provenance."""
 
 
 class PolicyFileError(ValueError):
@@ -46,9 +48,9 @@ def export_policy(model: ActorCritic, path: Path, metadata: dict) -> None:
     hidden = [m.out_features for m in model.actor if isinstance(m, nn.Linear)][:-1]
     obs_dim = model.normalizer.mean.shape[0]
     commands = list(O.COMMAND_NAMES[:obs_dim - O.OBS_DIM])
-    meta = {"obs_dim": obs_dim, "action_dim": A.ACTION_DIM, "hidden": hidden,
-            "joint_order": list(R.MOTOR_JOINTS), "obs_names": list(O.OBS_NAMES) + commands,
-            "commands": commands, **metadata}
+    structure = (obs_dim, A.ACTION_DIM, hidden, list(R.MOTOR_JOINTS),
+                 list(O.OBS_NAMES) + commands, commands)
+    meta = {**dict(zip(STRUCTURE_KEYS, structure, strict=True)), **metadata}
     state = {f"actor.{k}": v for k, v in model.actor.state_dict().items()}
     state.update({f"normalizer.{k}": v for k, v in model.normalizer.state_dict().items()})
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -158,9 +160,10 @@ def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float
     old_dim, new_dim = meta["obs_dim"], model.normalizer.mean.shape[0]
     if new_dim < old_dim or (new_dim > old_dim and command_range is None):
         raise PolicyFileError(f"policy file {path}: takes {old_dim} inputs, this run {new_dim}")
+    targets = model.actor.state_dict()  # views of model's parameters
     with torch.no_grad():
         for name, param in actor.actor.state_dict().items():
-            target = model.actor.state_dict()[name]
+            target = targets[name]
             if target.shape == param.shape:
                 target.copy_(param)
             else:  # first layer: extra input columns

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from stoch2_policy.controllers import RELEASED_POLICIES, policy_path
-from stoch2_policy.policy_file import PolicyFileError, read_policy
+from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
 
 MAX_BYTES = 1 << 20
 
@@ -40,8 +40,7 @@ def release(run: Path, name: str, best: bool = False) -> list[Path]:
         shutil.copyfile(src, dst)
     provenance = json.loads((run / "provenance.json").read_text())
     if best:
-        structural = ("obs_dim", "action_dim", "hidden", "joint_order", "obs_names", "commands")
-        provenance = {**{k: v for k, v in meta.items() if k not in structural},
+        provenance = {**{k: v for k, v in meta.items() if k not in STRUCTURE_KEYS},
                       "run": provenance}
     written = target.with_name(f"{name}.provenance.json")
     written.write_text(json.dumps(provenance, indent=2) + "\n")

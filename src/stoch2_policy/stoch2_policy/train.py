@@ -155,20 +155,30 @@ def evaluate_speed(model: ActorCritic, config: TrainConfig, seconds: float = 5.0
 
 
 def evaluate(model: ActorCritic, config: TrainConfig) -> dict:
-    """The periodic deterministic check: speed at v_des, or tracking over EVAL_COMMANDS.
-
-    "score" ranks checks for policy_best.pt: the speed error [m/s], infinite on a fall."""
+    """The periodic deterministic check (curve fields): speed at v_des, or the speeds and
+    tracking error over EVAL_COMMANDS; "reached" says whether the target was met."""
     if not config.speed_command:
-        speed, fell = evaluate_speed(model, config)
-        return {"eval_speed_mps": round(speed, 3), "reached": speed >= config.v_des,
-                "score": np.inf if fell else abs(speed - config.v_des)}
+        speed, _ = evaluate_speed(model, config)
+        return {"eval_speed_mps": round(speed, 3), "reached": speed >= config.v_des}
     runs = {v: evaluate_speed(model, config, v_des=v) for v in EVAL_COMMANDS}
     error = float(np.mean([abs(s - v) for v, (s, _) in runs.items()]))
     fell = any(f for _, f in runs.values())
     return {"eval_track_error_mps": round(error, 3),
             "eval_speeds": ";".join(f"{v:g}:{s:.3f}" for v, (s, _) in runs.items()),
-            "reached": error <= TRACK_TARGET_MPS and not fell,
-            "score": np.inf if fell else error}
+            "reached": error <= TRACK_TARGET_MPS and not fell}
+
+
+def check_score(row: dict, v_des: float) -> float:
+    """Score of a curve row's periodic check (lower is better; infinite on a fall, whose
+    speed evaluate_speed reports as 0; infinite for a row without a check): the speed
+    error [m/s]. Ranks checks for policy_best.pt and stoch2_analysis.pick_policy."""
+    if row.get("eval_speeds"):
+        speeds = [float(item.split(":")[1]) for item in row["eval_speeds"].split(";")]
+        return np.inf if 0.0 in speeds else float(row["eval_track_error_mps"])
+    if row.get("eval_speed_mps") not in (None, ""):
+        speed = float(row["eval_speed_mps"])
+        return np.inf if speed == 0.0 else abs(speed - v_des)
+    return np.inf
 
 
 class Rollout:
@@ -298,16 +308,18 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
                    "approx_kl": losses["approx_kl"]}
             episodes["done_returns"].clear()
             episodes["done_lengths"].clear()
-            if progress["update"] % config.eval_every == 0:
+            checked = progress["update"] % config.eval_every == 0
+            if checked:
                 check = evaluate(model, config)
-                row.update({k: v for k, v in check.items() if k not in ("reached", "score")})
+                row.update({k: v for k, v in check.items() if k != "reached"})
                 if check["reached"] and not progress["first_target"]:
                     progress["first_target"] = json.dumps(
                         {"env_steps": progress["env_steps"], "wall_s": progress["wall_s"]})
-                if check["score"] < progress["best_score"]:
-                    progress["best_score"] = float(check["score"])
+                score = check_score(row, config.v_des)
+                if score < progress["best_score"]:
+                    progress["best_score"] = score
                     best = {"update": progress["update"], "env_steps": progress["env_steps"],
-                            "score": check["score"], **{k: row[k] for k in (
+                            "score": score, **{k: row[k] for k in (
                                 "eval_speed_mps", "eval_track_error_mps", "eval_speeds")}}
                     export_policy(model, out / "policy_best.pt",
                                   {**_provenance(config, progress, False, commit),
@@ -318,7 +330,7 @@ def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:
                 if isinstance(value, float):
                     writer.add_scalar(f"train/{key}", value, progress["env_steps"])
             save_checkpoint(ckpt_path, config, ppo, progress)
-            if row["eval_speed_mps"] != "" or row["eval_track_error_mps"] != "":
+            if checked:
                 (out / "checks").mkdir(exist_ok=True)  # for stoch2_analysis.pick_policy
                 shutil.copyfile(ckpt_path, out / "checks" / f"u{progress['update']}.pt")
             bar.update(T * config.envs)
