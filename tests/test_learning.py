@@ -10,7 +10,8 @@ from gymnasium.utils.env_checker import check_env
 import stoch2_policy  # noqa: F401  (registers Stoch2Bound-v0)
 from stoch2_policy.env import EnvConfig, Stoch2BoundEnv, reward_terms
 from stoch2_policy.ppo import PPOConfig, compute_gae
-from stoch2_policy.train import TrainConfig, load_checkpoint, train
+from stoch2_policy.runner import load_checkpoint, train
+from stoch2_policy.train_config import TrainConfig, apply_settings
 
 
 def _gae(terminated, ended):
@@ -72,7 +73,7 @@ def test_bad_prior_name_is_a_clear_error():
 def _tiny(tmp_path, **changes):
     cfg = TrainConfig(steps=256, envs=1, eval_every=1, seed=7,
                       ppo=PPOConfig(steps_per_env=128, epochs=1, minibatches=2))
-    return TrainConfig(**{**cfg.__dict__, **changes})
+    return apply_settings(cfg, changes)
 
 
 def test_smoke_training_writes_a_loadable_policy_and_a_curve(tmp_path):
@@ -95,7 +96,7 @@ def test_resume_from_another_configuration_names_file_and_setting(tmp_path):
 
     other = _tiny(tmp_path, spine="rigid")
     ppo = PPO(ActorCritic(34, 5), other.ppo)
-    with pytest.raises(ValueError, match=r"checkpoint.pt.*spine='active'"):
+    with pytest.raises(ValueError, match=r"checkpoint.pt.*env.spine='active'"):
         load_checkpoint(tmp_path / "checkpoint.pt", other, ppo)
 
 
@@ -114,11 +115,12 @@ def test_speed_conditioned_warm_start_trains_exports_and_resumes(tmp_path, monke
 
     from stoch2_policy.policy_file import load_policy
 
-    config = _tiny(tmp_path, speed_command=True, sigma=0.5, init_from="spine", critic_warmup=1,
-                   eval_every=2)
-    start = load_policy(_released("spine"))
+    # the rigid policy does not fall in its checks (the spine one may, and then has no best)
+    config = _tiny(tmp_path, spine="rigid", speed_command=True, sigma=0.5, init_from="rigid",
+                   critic_warmup=1, eval_every=2)
+    start = load_policy(_released("rigid"))
     provenance = train(config, tmp_path)
-    assert provenance["init_from"]["policy"] == "spine"
+    assert provenance["init_from"]["policy"] == "rigid"
     assert provenance["init_from"]["env_steps"] == start.metadata["env_steps"]
     controller = load_policy(tmp_path / "policy.pt")
     assert controller.takes_command and controller.metadata["obs_dim"] == 35
@@ -127,17 +129,27 @@ def test_speed_conditioned_warm_start_trains_exports_and_resumes(tmp_path, monke
     rows = (tmp_path / "curve.csv").read_text().strip().splitlines()
     assert "0.5:" in rows[2] and "1.5:" in rows[2]  # the tracking check at three commands
     best = load_policy(tmp_path / "policy_best.pt").metadata["selected"]
-    assert best["update"] == 2 and best["eval_speeds"] == rows[2].split(",")[12]
-    resumed = train(TrainConfig(**{**config.__dict__, "steps": 512}), tmp_path, resume=True)
+    import csv
+
+    with (tmp_path / "curve.csv").open() as f:
+        second = list(csv.DictReader(f))[1]
+    assert best["update"] == 2 and best["eval_speeds"] == second["eval_speeds"]
+    assert second["eval_fell"] == "0"
+    resumed = train(apply_settings(config, {"steps": 512}), tmp_path, resume=True)
     assert resumed["env_steps"] == 512
-    assert json.loads((tmp_path / "provenance.json").read_text())["init_from"]["policy"] == "spine"
+    assert json.loads((tmp_path / "provenance.json").read_text())["init_from"]["policy"] == "rigid"
+    with (tmp_path / "curve.csv").open() as f:
+        checked = [r for r in csv.DictReader(f) if r["eval_speeds"]]
+    assert [r["update"] for r in checked] == ["2", "4"]
+    best_update = int(min(checked, key=lambda r: float(r["eval_track_error_mps"]))["update"])
 
     from stoch2_policy import release
 
     monkeypatch.setattr(release, "policy_path", lambda name: tmp_path / "released" / f"{name}.pt")
     written = release.release(tmp_path, "spine_cmd", best=True)
     provenance = json.loads(written[-1].read_text())
-    assert provenance["selected"]["update"] == 2 and provenance["run"]["env_steps"] == 512
+    assert provenance["selected"]["update"] == best_update
+    assert provenance["run"]["env_steps"] == 512
     assert load_policy(written[0]).takes_command
 
 
@@ -148,7 +160,7 @@ def _released(name):
 
 
 def test_pick_policy_validates_the_checks_and_writes_policy_best(tmp_path):
-    from stoch2_analysis.pick_policy import PickConfig, pick
+    from stoch2_policy.pick import PickConfig, pick
     from stoch2_policy.policy_file import load_policy
 
     config = _tiny(tmp_path, speed_command=True, init_from="spine", critic_warmup=1,
@@ -157,7 +169,7 @@ def test_pick_policy_validates_the_checks_and_writes_policy_best(tmp_path):
     assert sorted(p.name for p in (tmp_path / "checks").iterdir()) == ["u2.pt", "u4.pt"]
     logged = []
     selected = pick(tmp_path, PickConfig(candidates=2, speeds=(1.0,), seeds=(100,),
-                                         seconds=0.3), log=logged.append)
+                                         seconds=0.3, workers=1), log=logged.append)
     assert set(selected["validation"]) <= {2, 4} and len(logged) == len(selected["validation"])
     assert selected["update"] == min(selected["validation"],
                                      key=lambda u: selected["validation"][u]["score"])
@@ -167,7 +179,7 @@ def test_pick_policy_validates_the_checks_and_writes_policy_best(tmp_path):
 
 
 def test_pick_policy_without_a_clean_check_is_a_clear_error(tmp_path):
-    from stoch2_analysis.pick_policy import PickConfig, pick
+    from stoch2_policy.pick import PickConfig, pick
 
     (tmp_path / "checks").mkdir()
     (tmp_path / "provenance.json").write_text("{}")

@@ -114,13 +114,11 @@ class PPO:
         self.optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
 
     @torch.no_grad()
-    def act(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sample actions for raw observations: (actions, log-probs, values)."""
+    def log_prob(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """Log-probabilities of `actions` for raw observations under the current policy."""
         obs_n = self.model.normalizer(torch.as_tensor(obs, dtype=torch.float32))
         dist = self.model.distribution(obs_n)
-        action = dist.sample()
-        return (action.numpy(), dist.log_prob(action).sum(-1).numpy(),
-                self.model.value(obs_n).numpy())
+        return dist.log_prob(torch.as_tensor(actions, dtype=torch.float32)).sum(-1).numpy()
 
     @torch.no_grad()
     def value(self, obs: np.ndarray) -> np.ndarray:
@@ -131,9 +129,15 @@ class PPO:
     def update(self, batch: dict[str, np.ndarray], critic_only: bool = False) -> dict[str, float]:
         """PPO epochs over a flattened rollout; returns named losses.
 
+        batch: obs, actions, advantages, returns, and optionally the log-probabilities
+        the actions were sampled with (default: those of the current policy, which is the
+        one that sampled them when the rollout ran on its broadcast weights).
+
         critic_only: fit the value function alone (warm-up of a new critic under a
         loaded actor); the actor and its noise stay as they are."""
         cfg = self.config
+        if "log_probs" not in batch:
+            batch = {**batch, "log_probs": self.log_prob(batch["obs"], batch["actions"])}
         t = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
         with torch.no_grad():
             obs_n = self.model.normalizer(t["obs"])

@@ -1,14 +1,15 @@
-"""Pick the policy to release from a training run's periodic checks, on held-out trials.
+"""Pick the policy to release from a training run's periodic checks, on held-out episodes.
 
-    python -m stoch2_analysis.pick_policy runs/train_spine_cmd --candidates 6
+    python -m stoch2_policy.pick runs/train_spine_cmd --candidates 6
     python -m stoch2_policy.release runs/train_spine_cmd spine_cmd --best
 
 The periodic check in training is one 5 s episode per command (seed 12345), too noisy to
 choose by alone. Here the `candidates` checks with the best check score (no fall) are
-re-run for `seconds` at every v_des in `speeds` with the `seeds` given (keep them apart
-from the study's seeds 0-4); score = mean |speed - v_des| + `fall_penalty` per fall.
-The winner is written as RUN/policy_best.pt with the run's provenance, its own steps and
-wall time, and under "selected" how it was chosen and every candidate's validation.
+re-run for `seconds` at every v_des in `speeds` with the reset seeds given (keep them apart
+from the study's seeds 0-4), spread over `workers` processes; score = mean |speed - v_des|
++ `fall_penalty` per fall. The winner is written as RUN/policy_best.pt with the run's
+provenance, its own steps and wall time, and under "selected" how it was chosen and every
+candidate's validation.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,11 +25,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from stoch2_analysis.evaluate import EvalConfig, run_trial
-from stoch2_analysis.summary import summarize
-from stoch2_policy.policy_file import PolicyController, export_policy, load_policy
+from stoch2_policy.checks import check_score
+from stoch2_policy.policy_file import export_policy
 from stoch2_policy.ppo import ActorCritic
-from stoch2_policy.train import check_score
+from stoch2_policy.train_config import config_from_dict
+from stoch2_policy.workers import RolloutWorkers, actor_weights
 
 
 @dataclass(frozen=True)
@@ -39,55 +41,58 @@ class PickConfig:
     seeds: tuple[int, ...] = (100, 101)
     seconds: float = 10.0  # [s]
     fall_penalty: float = 1.0  # [m/s] added to the score per fall
+    workers: int = os.cpu_count() or 1
 
 
 def _model(checkpoint: Path) -> tuple[ActorCritic, dict]:
     ckpt = torch.load(checkpoint, map_location="cpu", weights_only=True)
     obs_dim = ckpt["model"]["normalizer.mean"].shape[0]
-    model = ActorCritic(obs_dim, ckpt["model"]["log_std"].shape[0])
+    act_dim = ckpt["model"]["log_std"].shape[0]
+    model = ActorCritic(obs_dim, act_dim)
     model.load_state_dict(ckpt["model"])
     return model, ckpt
 
 
-def validate(controller: PolicyController, spine: str, config: PickConfig) -> dict:
+def validate(model: ActorCritic, workers: RolloutWorkers, config: PickConfig) -> dict:
     """Speeds reached, falls and score of one candidate."""
+    results = workers.check(actor_weights(model), config.seconds, list(config.speeds),
+                            config.seeds)
     speeds: dict[float, list[float]] = {}
-    falls = 0
-    for v in config.speeds:
-        controller.set_command(v)
-        for seed in config.seeds:
-            metrics = summarize(run_trial(EvalConfig(spine=spine, seed=seed).sim_config(0),
-                                          controller, config.seconds))
-            falls += bool(metrics["fell"])
-            speeds.setdefault(v, []).append(round(metrics["mean_speed_mps"], 3))
-    error = float(np.mean([abs(s - v) for v, ss in speeds.items() for s in ss]))
+    for r in results:
+        speeds.setdefault(r["v_des"], []).append(round(r["speed_mps"], 3))
+    falls = sum(r["fell"] for r in results)
+    error = float(np.mean([abs(r["speed_mps"] - r["v_des"]) for r in results]))
     return {"score": error + config.fall_penalty * falls, "mean_abs_error_mps": error,
             "falls": falls, "speeds": speeds}
+
+
+def _ranked_checks(run: Path, v_des: float, count: int) -> list[int]:
+    with (run / "curve.csv").open() as f:
+        rows = {int(r["update"]): r for r in csv.DictReader(f)}
+    updates = [int(p.stem[1:]) for p in (run / "checks").glob("u*.pt")]
+    ranked = sorted((check_score(rows[u], v_des), u) for u in updates if u in rows)
+    return [u for s, u in ranked[:count] if np.isfinite(s)]
 
 
 def pick(run: Path, config: PickConfig, log=print) -> dict:
     """Validate the best checks of `run` and write RUN/policy_best.pt; returns "selected"."""
     provenance = json.loads((run / "provenance.json").read_text())
-    with (run / "curve.csv").open() as f:
-        rows = {int(r["update"]): r for r in csv.DictReader(f)}
-    checks = {int(p.stem[1:]): p for p in (run / "checks").glob("u*.pt")}
-    ranked = sorted((check_score(rows[u], provenance.get("v_des", 2.0)), u)
-                    for u in checks if u in rows)
-    chosen = [u for s, u in ranked[:config.candidates] if np.isfinite(s)]
+    chosen = _ranked_checks(run, provenance.get("v_des", 2.0), config.candidates)
     if not chosen:
         raise ValueError(f"{run}: no periodic check without a fall to choose from")
+    env = config_from_dict(provenance["train_config"]).env
+    workers = RolloutWorkers(env, config.workers, seed=0, in_process=config.workers == 1)
     results = {}
-    for u in chosen:
-        model, ckpt = _model(checks[u])
-        tmp = run / "checks" / f"policy_u{u}.pt"
-        export_policy(model, tmp, provenance)
-        results[u] = {**validate(load_policy(tmp), provenance["spine"], config),
-                      "env_steps": int(ckpt["env_steps"]), "check": rows[u].get("eval_speeds")}
-        tmp.unlink()
-        log(f"update {u}: score {results[u]['score']:.3f}, falls {results[u]['falls']}, "
-            f"speeds {results[u]['speeds']}")
+    try:
+        for u in chosen:
+            model, ckpt = _model(run / "checks" / f"u{u}.pt")
+            results[u] = {**validate(model, workers, config), "env_steps": int(ckpt["env_steps"])}
+            log(f"update {u}: score {results[u]['score']:.3f}, falls {results[u]['falls']}, "
+                f"speeds {results[u]['speeds']}")
+    finally:
+        workers.close()
     best = min(results, key=lambda u: results[u]["score"])
-    model, ckpt = _model(checks[best])
+    model, ckpt = _model(run / "checks" / f"u{best}.pt")
     selected = {"update": best, "env_steps": int(ckpt["env_steps"]),
                 "wall_s": round(float(ckpt["wall_s"]), 1),
                 "how": (f"best of the {len(chosen)} periodic checks with the best check scores,"
@@ -110,9 +115,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", default=list(d.speeds))
     ap.add_argument("--seeds", type=int, nargs="+", default=list(d.seeds))
     ap.add_argument("--seconds", type=float, default=d.seconds)
+    ap.add_argument("--workers", type=int, default=d.workers)
     a = ap.parse_args(argv)
     config = PickConfig(candidates=a.candidates, speeds=tuple(a.speeds), seeds=tuple(a.seeds),
-                        seconds=a.seconds)
+                        seconds=a.seconds, workers=a.workers)
     try:
         selected = pick(a.run, config)
     except (ValueError, OSError) as exc:
