@@ -12,7 +12,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export PYTHONUNBUFFERED := 1
 RUN := source $(VENV)/bin/activate && source install/setup.bash &&
 
-.PHONY: setup demo test bench lint clean
+.PHONY: setup demo test bench bench-sb3 lint clean
 
 setup: $(BUILD_STAMP)
 
@@ -34,6 +34,11 @@ test: setup
 
 bench: setup
 	$(RUN) python -m stoch2_analysis.bench --out runs/bench.json
+
+# This trainer and Stable-Baselines3 PPO side by side (installs SB3 for the benchmark only).
+bench-sb3: setup
+	$(VENV)/bin/python -m pip install --quiet --disable-pip-version-check stable-baselines3==2.9.2
+	$(RUN) python -m stoch2_analysis.bench --only sim sb3 --out runs/bench_sb3.json
 
 lint: setup
 	$(RUN) ruff check src tests

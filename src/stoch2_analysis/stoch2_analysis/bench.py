@@ -77,41 +77,90 @@ def bench_sim(seconds: float = 10.0) -> dict:
     }
 
 
-def _collect_rate(envs: int, steps_per_env: int) -> float:
-    """Env steps per second of PPO rollout collection with `envs` worker processes."""
-    import torch
+def train_rate(workers: int, updates: int = 6, eval_every: int = 0) -> dict:
+    """Training throughput of stoch2_policy.runner with `workers` rollout workers: env steps
+    per second of whole iterations (rollout + update) after one warm-up iteration, the
+    update's share of that time, and the actor's inference time per step in the workers."""
+    import tempfile
 
-    from stoch2_policy.ppo import PPO, ActorCritic, PPOConfig
-    from stoch2_policy.train import TrainConfig, collect, make_vector_env
+    from stoch2_policy.runner import Runner
+    from stoch2_policy.train_config import TrainConfig
 
-    torch.set_num_threads(1)
-    config = TrainConfig(envs=envs)
-    vec = make_vector_env(config)
-    ppo = PPO(ActorCritic(34, 5), PPOConfig())
-    episodes = {"return": np.zeros(envs), "length": np.zeros(envs, dtype=int),
-                "done_returns": [], "done_lengths": []}
-    obs, _ = vec.reset(seed=0)
-    _, obs = collect(vec, ppo, obs, 50, episodes)  # warm up the workers
-    t0 = time.perf_counter()
-    collect(vec, ppo, obs, steps_per_env, episodes)
-    rate = steps_per_env * envs / (time.perf_counter() - t0)
-    vec.close()
-    return rate
+    config = TrainConfig(envs=workers, eval_every=eval_every)
+    with tempfile.TemporaryDirectory(prefix="stoch2-bench-train-") as folder:
+        runner = Runner(config, Path(folder))
+        try:
+            runner.iterate()  # warm up the workers and the optimiser
+            t0 = time.perf_counter()
+            rows = [runner.iterate() for _ in range(updates)]
+            wall = time.perf_counter() - t0
+        finally:
+            runner.close()
+    busy = sum(r["rollout_s"] + r["update_s"] for r in rows)
+    return {"env_steps_per_s": updates * config.ppo.steps_per_env * workers / wall,
+            "update_fraction": sum(r["update_s"] for r in rows) / busy,
+            "inference_us_per_step": float(np.mean([r["inference_us_per_step"] for r in rows]))}
 
 
-def bench_train(steps_per_env: int = 1500) -> dict:
-    """Training throughput with one worker per core, and its scaling over one worker."""
+def bench_train(updates: int = 6) -> dict:
+    """Training throughput with one worker and with one worker per core."""
     import os
 
     cores = os.cpu_count() or 1
-    single = _collect_rate(1, steps_per_env)
-    parallel = _collect_rate(cores, steps_per_env)
+    single = train_rate(1, updates)
+    parallel = train_rate(cores, updates)
     return {
         "train.workers": cores,
-        "train.single_env_steps_per_s": round(single, 1),
-        "train.env_steps_per_s": round(parallel, 1),
-        "train.scaling_efficiency": round(parallel / (cores * single), 3),
+        "train.single_env_steps_per_s": round(single["env_steps_per_s"], 1),
+        "train.env_steps_per_s": round(parallel["env_steps_per_s"], 1),
+        "train.scaling_efficiency": round(parallel["env_steps_per_s"]
+                                          / (cores * single["env_steps_per_s"]), 3),
+        "train.update_fraction": round(parallel["update_fraction"], 4),
+        "train.single_update_fraction": round(single["update_fraction"], 4),
+        "train.inference_us_per_step": round(parallel["inference_us_per_step"], 2),
     }
+
+
+def bench_sb3(updates: int = 20) -> dict:
+    """This trainer against Stable-Baselines3 PPO on Stoch2Bound-v0, side by side: the same
+    env settings, worker processes, rollout length, batch, epochs, networks and steps.
+    Neither runs periodic checks. Needs stable-baselines3 (`make bench-sb3` installs it)."""
+    import os
+
+    workers = os.cpu_count() or 1
+    ours = train_rate(workers, updates)["env_steps_per_s"]
+    sb3 = _sb3_rate(workers, updates)
+    return {"sb3.workers": workers, "sb3.env_steps": updates * 512 * workers,
+            "sb3.ours_env_steps_per_s": round(ours, 1),
+            "sb3.sb3_env_steps_per_s": round(sb3, 1), "sb3.speedup": round(ours / sb3, 2)}
+
+
+def _sb3_rate(workers: int, updates: int) -> float:
+    """Env steps per second of SB3's PPO learn() after one warm-up rollout."""
+    import torch
+    from stable_baselines3 import PPO as SB3PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    from stoch2_policy.ppo import PPOConfig
+
+    torch.set_num_threads(1)
+    cfg = PPOConfig()
+    vec = make_vec_env("Stoch2Bound-v0", n_envs=workers, seed=0, vec_env_cls=SubprocVecEnv,
+                       vec_env_kwargs={"start_method": "fork"})
+    batch = cfg.steps_per_env * workers // cfg.minibatches
+    model = SB3PPO("MlpPolicy", vec, n_steps=cfg.steps_per_env, batch_size=batch,
+                   n_epochs=cfg.epochs, learning_rate=cfg.lr, gamma=cfg.gamma,
+                   gae_lambda=cfg.gae_lambda, clip_range=cfg.clip, ent_coef=cfg.entropy_coef,
+                   vf_coef=cfg.value_coef, max_grad_norm=cfg.max_grad_norm, device="cpu",
+                   policy_kwargs={"net_arch": {"pi": [128, 64], "vf": [128, 64]}}, seed=0)
+    model.learn(cfg.steps_per_env * workers)  # warm up
+    steps = updates * cfg.steps_per_env * workers
+    t0 = time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False)
+    rate = steps / (time.perf_counter() - t0)
+    vec.close()
+    return rate
 
 
 def _pingpong(count: int = 3000) -> float:
@@ -181,6 +230,12 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0) -> dict:
 def derived(results: dict) -> dict:
     """Ratios between sections of the same run."""
     out = {}
+    if {"train.env_steps_per_s", "sim.control_steps_per_s"} <= results.keys():
+        sim = results["sim.control_steps_per_s"]
+        out["train.fraction_of_sim"] = round(
+            results["train.env_steps_per_s"] / (results["train.workers"] * sim), 3)
+        out["train.single_fraction_of_sim"] = round(results["train.single_env_steps_per_s"]
+                                                    / sim, 3)
     if {"graph.pingpong_per_s", "sim.control_steps_per_s"} <= results.keys():
         bound = 1.0 / (1.0 / results["graph.pingpong_per_s"]
                        + 1.0 / results["sim.control_steps_per_s"])
@@ -189,7 +244,8 @@ def derived(results: dict) -> dict:
     return out
 
 
-SECTIONS = {"sim": bench_sim, "train": bench_train, "graph": bench_graph}
+SECTIONS = {"sim": bench_sim, "train": bench_train, "graph": bench_graph, "sb3": bench_sb3}
+DEFAULT_SECTIONS = ("sim", "train", "graph")  # sb3 needs stable-baselines3: make bench-sb3
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -199,7 +255,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--only", choices=sorted(SECTIONS), nargs="*")
     args = ap.parse_args(argv)
     results: dict = {}
-    for name in args.only or SECTIONS:
+    for name in args.only or DEFAULT_SECTIONS:
         print(f"[bench] {name} ...", flush=True)
         figures = SECTIONS[name]()
         results.update(figures)

@@ -119,7 +119,7 @@ class Runner:
         self.ppo = PPO(self.model, config.ppo)
         if resuming:
             self.progress = load_checkpoint(out / "checkpoint.pt", config, self.ppo)
-        self._open_logs(new=not (resume and (out / "curve.csv").exists()))
+        self._open_logs(new=not resuming)
         local = config.envs == 1 if in_process is None else in_process
         self.workers = RolloutWorkers(config.env, config.envs,
                                       config.seed + self.progress["update"], in_process=local)
@@ -127,6 +127,8 @@ class Runner:
     def _open_logs(self, new: bool) -> None:
         from torch.utils.tensorboard import SummaryWriter
 
+        if not new:  # rows after the checkpoint (a kill between the two writes) go
+            _truncate_curve(self.out / "curve.csv", self.progress["update"])
         self._curve_file = (self.out / "curve.csv").open("w" if new else "a", newline="")
         self._curve = csv.DictWriter(self._curve_file, fieldnames=CURVE_FIELDS)
         if new:
@@ -256,6 +258,18 @@ class Runner:
 
         plot_curve(self.out / "curve.csv", self.out / "curve.png")
         return provenance
+
+
+def _truncate_curve(path: Path, last_update: int) -> None:
+    """Keep the curve's rows up to `last_update` (rewritten only when some go)."""
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    kept = [r for r in rows if int(r["update"]) <= last_update]
+    if len(kept) < len(rows):
+        with path.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=CURVE_FIELDS, extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(kept)
 
 
 def _action_dim(config: TrainConfig) -> int:
