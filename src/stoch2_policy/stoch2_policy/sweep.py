@@ -99,13 +99,12 @@ def train_command(folder: Path) -> list[str]:
 def _die_with_parent() -> None:
     """In the training process: SIGTERM it when its Ray worker dies (Linux), so a killed
     sweep leaves no orphan; the trainer saves its checkpoint and stops."""
+    import contextlib
     import ctypes
     import signal
 
-    try:
+    with contextlib.suppress(OSError):  # not Linux: the trainer may outlive its worker
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
 
 
 def execute(folder: str) -> dict:

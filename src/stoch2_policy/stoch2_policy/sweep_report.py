@@ -7,7 +7,6 @@ import json
 import math
 from pathlib import Path
 
-
 from stoch2_policy.checks import check_score
 from stoch2_policy.curves import draw_speed, read_curve
 
