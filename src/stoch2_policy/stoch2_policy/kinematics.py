@@ -40,9 +40,14 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
 
+def _clip(x, lo: float, hi: float):
+    """np.clip without its dispatch overhead (this runs every control step)."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
 def _inner_angle(a: float, b: np.ndarray, c: float) -> np.ndarray:
     """Angle between sides a and b of a triangle whose third side is c (law of cosines)."""
-    return np.arccos(np.clip((a**2 + b**2 - c**2) / (2.0 * a * b), -1.0, 1.0))
+    return np.arccos(_clip((a * a + b * b - c * c) / (2.0 * a * b), -1.0, 1.0))
 
 
 def polar_to_xy(r: np.ndarray, alpha: np.ndarray) -> np.ndarray:
@@ -56,37 +61,48 @@ def clamp_polar(r: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """Clamp polar targets into the workspace box; returns (r, alpha, clamped)."""
     r = np.asarray(r, dtype=float)
     alpha = np.asarray(alpha, dtype=float)
-    if not (np.all(np.isfinite(r)) and np.all(np.isfinite(alpha))):
+    if not np.isfinite(r.sum() + alpha.sum()):
         raise ValueError("foot target (r, alpha) must be finite")
-    r_c = np.clip(r, *FOOT_R_RANGE_M)
-    a_c = np.clip(alpha, *FOOT_ALPHA_RANGE_RAD)
+    r_c = _clip(r, *FOOT_R_RANGE_M)
+    a_c = _clip(alpha, *FOOT_ALPHA_RANGE_RAD)
     return r_c, a_c, (r_c != r) | (a_c != alpha)
+
+
+def _closure_parts(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Hip chain for a foot point (x, y): upper-hip direction, lower-hip joint J and
+    closure point C, component by component."""
+    theta_u = np.arctan2(y, x) - _inner_angle(LEG.l1, np.hypot(x, y), LEG.l2)  # knee back
+    jx, jy = LEG.l1 * np.cos(theta_u), LEG.l1 * np.sin(theta_u)
+    theta_c = np.arctan2(y - jy, x - jx) - LEG.alpha1
+    return theta_u, jx, jy, jx + LEG.l2a * np.cos(theta_c), jy + LEG.l2a * np.sin(theta_c)
 
 
 def closure_point(foot_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hip chain for a foot point: (upper-hip direction, lower-hip joint J, closure point C)."""
-    d = np.linalg.norm(foot_xy, axis=-1)
-    theta_u = _angle(foot_xy) - _inner_angle(LEG.l1, d, LEG.l2)  # knee-back branch
-    joint = LEG.l1 * unit(theta_u)
-    theta_2 = _angle(foot_xy - joint)
-    return theta_u, joint, joint + LEG.l2a * unit(theta_2 - LEG.alpha1)
+    foot_xy = np.asarray(foot_xy, dtype=float)
+    theta_u, jx, jy, cx, cy = _closure_parts(foot_xy[..., 0], foot_xy[..., 1])
+    return theta_u, np.stack([jx, jy], axis=-1), np.stack([cx, cy], axis=-1)
+
+
+def _ik_parts(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    theta_u, _, _, cx, cy = _closure_parts(x, y)
+    kx, ky = cx - LEG.knee_position[0], cy - LEG.knee_position[1]
+    theta_k = np.arctan2(ky, kx) + _inner_angle(LEG.l4, np.hypot(kx, ky), LEG.l3)
+    return _wrap(theta_u - LEG.hip_zero), _wrap(theta_k - LEG.knee_zero)
 
 
 def ik_xy(foot_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Sagittal foot point -> (hip, knee) motor angles, unclamped."""
     foot_xy = np.asarray(foot_xy, dtype=float)
-    theta_u, _, c = closure_point(foot_xy)
-    to_c = c - LEG.knee_position
-    theta_k = _angle(to_c) + _inner_angle(LEG.l4, np.linalg.norm(to_c, axis=-1), LEG.l3)
-    return _wrap(theta_u - LEG.hip_zero), _wrap(theta_k - LEG.knee_zero)
+    return _ik_parts(foot_xy[..., 0], foot_xy[..., 1])
 
 
 def ik_polar(r: np.ndarray, alpha: np.ndarray) -> LegAngles:
     """Polar foot target -> motor angles, clamped to the workspace and motor limits."""
     r_c, a_c, clamped = clamp_polar(r, alpha)
-    hip, knee = ik_xy(polar_to_xy(r_c, a_c))
-    hip_c = np.clip(hip, -HIP_LIMIT_RAD, HIP_LIMIT_RAD)
-    knee_c = np.clip(knee, -KNEE_LIMIT_RAD, KNEE_LIMIT_RAD)
+    hip, knee = _ik_parts(r_c * np.sin(a_c), -r_c * np.cos(a_c))
+    hip_c = _clip(hip, -HIP_LIMIT_RAD, HIP_LIMIT_RAD)
+    knee_c = _clip(knee, -KNEE_LIMIT_RAD, KNEE_LIMIT_RAD)
     return LegAngles(hip_c, knee_c, clamped | (hip_c != hip) | (knee_c != knee))
 
 

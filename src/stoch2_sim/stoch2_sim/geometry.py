@@ -30,9 +30,10 @@ def circle_intersection(c0: np.ndarray, r0: float, c1: np.ndarray, r1: float) ->
 
 def quat_to_rpy(quat_xyzw: np.ndarray) -> np.ndarray:
     """Quaternion(s) (x, y, z, w) -> roll, pitch, yaw [rad]; shape (..., 3)."""
-    x, y, z, w = np.moveaxis(np.asarray(quat_xyzw, dtype=float), -1, 0)
+    q = np.asarray(quat_xyzw, dtype=float)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    pitch = np.arcsin(np.minimum(np.maximum(2.0 * (w * y - z * x), -1.0), 1.0))
     yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return np.stack([roll, pitch, yaw], axis=-1)
 
