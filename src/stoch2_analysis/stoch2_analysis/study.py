@@ -28,7 +28,9 @@ from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
 from stoch2_analysis.summary import summarize
+from stoch2_analysis.uncertainty import intervals
 from stoch2_policy.controllers import policy_path
+from stoch2_sim import robot as R
 
 TABLE_KEYS = ("mean_speed_mps", "cot", "stride_length_m", "stride_frequency_hz",
               "peak_leg_torque_nm", "p95_leg_torque_nm", "rms_leg_torque_nm",
@@ -159,6 +161,7 @@ def compare(results: dict) -> dict:
         clean = [_mean_of(results, model, v, "mean_speed_mps") for v in results[model]
                  if not any(r["fell"] for r in results[model][v]["trials"])]
         ours[f"top_speed_{name}_mps"] = float(max(clean)) if clean else float("nan")
+    ours["intervals"] = intervals(results, limit_nm=R.TORQUE_LIMIT_NM)
     return ours
 
 
@@ -171,6 +174,18 @@ def comparison_rows(ours: dict) -> list[str]:
     for key in ("p95_torque_change_percent", "rms_torque_change_percent"):
         if key in ours:
             rows.append(f"| {key} | (not given) | {ours[key]:.2f} |")
+    return rows + ["", *interval_rows(ours.get("intervals", {}))]
+
+
+def interval_rows(claims: dict) -> list[str]:
+    """Markdown table: each claim with its 95 % bootstrap interval and verdict."""
+    rows = ["| claim | study | ours | 95 % interval | verdict | policies (spine, rigid) |",
+            "|---|---|---|---|---|---|"]
+    for c in claims.values():
+        pol = c["policies"]
+        rows.append(f"| {c['claim']} | {c['study']:g} {c['unit']} | {c['value']:.2f} | "
+                    f"{c['low']:.2f} … {c['high']:.2f} | {c['verdict']} | "
+                    f"{pol.get('active', 0)}, {pol.get('rigid', 0)} |")
     return rows
 
 

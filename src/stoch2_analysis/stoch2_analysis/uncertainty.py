@@ -1,0 +1,135 @@
+"""95 % intervals for the study's claims: a bootstrap over training seeds and trials.
+
+Each trial of the study carries the policy it ran (`policy`, one per training seed). A
+bootstrap replicate draws the policies of each model with replacement, then, for each
+drawn policy and target speed, its trials with replacement, and computes the claim from
+the replicate. The 2.5 and 97.5 percentiles of the replicates are the interval. With one
+policy per model the interval covers trial-to-trial spread only, and says so.
+
+Verdict against the study's direction (its claim lies on one side of "no difference"):
+"agrees" when the whole interval lies on the study's side, "disagrees" when it lies on the
+other side, "not resolved" when it spans no difference.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SPINE, RIGID = "active", "rigid"
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One of the study's headline claims: its value, and the value of "no difference"."""
+
+    name: str
+    study: float
+    null: float
+    unit: str
+    text: str
+
+
+CLAIMS = (
+    Claim("cot_ratio_rigid_to_spine", 2.0, 1.0, "", "rigid CoT / spine CoT"),
+    Claim("stride_gain_at_1.5_percent", 200.0, 0.0, "%", "stride length with spine at 1.5 m/s"),
+    Claim("peak_torque_change_percent", -30.0, 0.0, "%", "peak leg torque with spine"),
+    Claim("top_speed_gain_mps", 0.3, 0.0, "m/s", "top speed, spine minus rigid (2.1 vs 1.8)"),
+)
+
+
+def _groups(entry: dict) -> dict[str, list[dict]]:
+    """Trials of one (model, speed) by the policy that ran them."""
+    out: dict[str, list[dict]] = {}
+    for trial in entry["trials"]:
+        out.setdefault(str(trial.get("policy", entry.get("controller", ""))), []).append(trial)
+    return out
+
+
+def _mean(trials: list[dict], key: str) -> float:
+    """Mean of `key` over the trials that did not fall (nan if all fell)."""
+    values = [t[key] for t in trials if not t.get("fell") and t.get(key) is not None]
+    values = [v for v in values if np.isfinite(v)]
+    return float(np.mean(values)) if values else np.nan
+
+
+def resample(results: dict, rng: np.random.Generator) -> dict:
+    """One bootstrap replicate of {model: {speed: [trials]}}: policies, then trials."""
+    out: dict = {}
+    for model, by_speed in results.items():
+        policies = sorted({p for entry in by_speed.values() for p in _groups(entry)})
+        drawn = rng.choice(policies, size=len(policies), replace=True)
+        out[model] = {}
+        for speed, entry in by_speed.items():
+            groups, trials = _groups(entry), []
+            for policy in drawn:
+                pool = groups.get(policy, [])
+                if pool:
+                    trials += [pool[i] for i in rng.integers(0, len(pool), len(pool))]
+            out[model][speed] = trials
+    return out
+
+
+def claims_of(sample: dict, limit_nm: float | None = None) -> dict[str, float]:
+    """Each claim's value in a {model: {speed: [trials]}} sample (nan where undefined).
+
+    The peak-torque claim is nan where either model's peak sits at the torque limit
+    (`limit_nm`): a clipped peak cannot show a change."""
+    speeds = sorted(set(sample.get(SPINE, {})) & set(sample.get(RIGID, {})), key=float)
+
+    def both(key: str) -> list[tuple[float, float]]:
+        return [(_mean(sample[SPINE][v], key), _mean(sample[RIGID][v], key)) for v in speeds]
+
+    cot = [r / s for s, r in both("cot")]
+    peaks = both("peak_leg_torque_nm")
+    clipped = limit_nm is not None and any(max(p) >= limit_nm - 1e-6 for p in peaks)
+    out = {"cot_ratio_rigid_to_spine": float(np.nanmean(cot)) if cot else np.nan,
+           "peak_torque_change_percent": np.nan if clipped or not peaks else float(
+               np.nanmean([100.0 * (s / r - 1.0) for s, r in peaks]))}
+    key = next((v for v in speeds if abs(float(v) - 1.5) < 1e-9), None)
+    out["stride_gain_at_1.5_percent"] = np.nan if key is None else 100.0 * (
+        _mean(sample[SPINE][key], "stride_length_m")
+        / _mean(sample[RIGID][key], "stride_length_m") - 1.0)
+    out["top_speed_gain_mps"] = top_speed(sample.get(SPINE, {})) - top_speed(sample.get(RIGID, {}))
+    return out
+
+
+def top_speed(by_speed: dict) -> float:
+    """Fastest mean speed over the target speeds at which no trial fell."""
+    clean = [_mean(trials, "mean_speed_mps") for trials in by_speed.values()
+             if trials and not any(t.get("fell") for t in trials)]
+    return float(max(clean)) if clean else np.nan
+
+
+def verdict(low: float, high: float, claim: Claim) -> str:
+    """'agrees', 'disagrees' or 'not resolved' (see the module docstring)."""
+    if not (np.isfinite(low) and np.isfinite(high)):
+        return "not measurable"
+    side = np.sign(claim.study - claim.null)
+    if side * (low - claim.null) > 0 and side * (high - claim.null) > 0:
+        return "agrees"
+    if side * (low - claim.null) < 0 and side * (high - claim.null) < 0:
+        return "disagrees"
+    return "not resolved"
+
+
+def intervals(results: dict, replicates: int = 2000, seed: int = 0,
+              limit_nm: float | None = None) -> dict[str, dict]:
+    """{claim: {value, low, high, study, verdict, policies, trials}} over the bootstrap."""
+    point = claims_of({m: {v: e["trials"] for v, e in bs.items()} for m, bs in results.items()},
+                      limit_nm)
+    rng = np.random.default_rng(seed)
+    draws = [claims_of(resample(results, rng), limit_nm) for _ in range(replicates)]
+    policies = {m: len({p for e in bs.values() for p in _groups(e)}) for m, bs in results.items()}
+    out = {}
+    for claim in CLAIMS:
+        values = np.array([d[claim.name] for d in draws], dtype=float)
+        finite = values[np.isfinite(values)]
+        low, high = (np.percentile(finite, [2.5, 97.5]) if finite.size >= 0.9 * replicates
+                     else (np.nan, np.nan))
+        out[claim.name] = {"value": point[claim.name], "low": float(low), "high": float(high),
+                           "study": claim.study, "unit": claim.unit, "claim": claim.text,
+                           "verdict": verdict(low, high, claim), "policies": policies,
+                           "replicates": replicates}
+    return out

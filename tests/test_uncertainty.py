@@ -1,0 +1,66 @@
+"""The study's claims with bootstrap intervals over seeds and trials, and their verdicts."""
+
+import numpy as np
+import pytest
+
+from stoch2_analysis.uncertainty import CLAIMS, claims_of, intervals, resample, verdict
+
+COT = CLAIMS[0]  # rigid / spine CoT: the study says 2, no difference is 1
+
+
+@pytest.mark.parametrize("low, high, expected", [
+    (1.2, 2.5, "agrees"), (0.4, 0.6, "disagrees"), (0.8, 1.3, "not resolved"),
+    (np.nan, 1.0, "not measurable")])
+def test_verdict_by_the_side_of_no_difference(low, high, expected):
+    assert verdict(low, high, COT) == expected
+
+
+def test_verdict_of_a_claim_below_no_difference():
+    peak = CLAIMS[2]  # -30 %: agreeing intervals lie below 0
+    assert verdict(-40.0, -5.0, peak) == "agrees" and verdict(2.0, 9.0, peak) == "disagrees"
+
+
+def _trial(cot, stride=0.3, speed=1.5, peak=5.0, fell=False, policy="p0"):
+    return {"cot": cot, "stride_length_m": stride, "mean_speed_mps": speed,
+            "peak_leg_torque_nm": peak, "fell": fell, "policy": policy}
+
+
+def _results(spine_cots, rigid_cots, **spine_kw):
+    return {"active": {1.5: {"trials": [_trial(c, **spine_kw) for c in spine_cots]}},
+            "rigid": {1.5: {"trials": [_trial(c) for c in rigid_cots]}}}
+
+
+def test_claims_by_hand():
+    sample = {m: {v: e["trials"] for v, e in bs.items()}
+              for m, bs in _results([1.0, 1.0], [2.0, 2.0], stride=0.6, speed=2.0,
+                                    peak=3.5).items()}
+    got = claims_of(sample, limit_nm=7.0)
+    assert got["cot_ratio_rigid_to_spine"] == pytest.approx(2.0)  # 2.0 / 1.0
+    assert got["stride_gain_at_1.5_percent"] == pytest.approx(100.0)  # 0.6 / 0.3 - 1
+    assert got["peak_torque_change_percent"] == pytest.approx(-30.0)  # 3.5 / 5.0 - 1
+    assert got["top_speed_gain_mps"] == pytest.approx(0.5)  # 2.0 - 1.5
+
+
+def test_a_clipped_peak_is_not_measurable():
+    sample = {m: {v: e["trials"] for v, e in bs.items()}
+              for m, bs in _results([1.0], [2.0], peak=7.0).items()}
+    assert np.isnan(claims_of(sample, limit_nm=7.0)["peak_torque_change_percent"])
+
+
+def test_clear_difference_agrees_and_overlap_is_not_resolved():
+    clear = intervals(_results([1.0, 1.1, 0.9, 1.0], [2.0, 2.1, 1.9, 2.0]), 300)
+    assert clear["cot_ratio_rigid_to_spine"]["verdict"] == "agrees"
+    assert 1.8 < clear["cot_ratio_rigid_to_spine"]["low"] < 2.0
+    overlap = intervals(_results([0.6, 1.5, 0.8, 1.4], [0.9, 1.4, 0.7, 1.3]), 300)
+    assert overlap["cot_ratio_rigid_to_spine"]["verdict"] == "not resolved"
+
+
+def test_resampling_draws_whole_policies():
+    trials = [_trial(1.0, policy="a"), _trial(1.0, policy="a"), _trial(3.0, policy="b")]
+    results = {"active": {1.5: {"trials": trials}}, "rigid": {1.5: {"trials": trials}}}
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        drawn = resample(results, rng)["active"][1.5]
+        # two policies drawn with replacement: a twice (4 trials), b twice (2) or one each (3)
+        assert len(drawn) in (2, 3, 4)
+        assert {t["policy"] for t in drawn} <= {"a", "b"}
