@@ -67,3 +67,73 @@ def plot_curve(csv_path: Path, png_path: Path) -> None:
     fig.tight_layout()
     fig.savefig(png_path, dpi=100)
     plt.close(fig)
+
+
+def late_mean(rows: list[dict], key: str, last_steps: int) -> float:
+    """Mean of `key` over the rows of the last `last_steps` env steps (finite values)."""
+    end = float(rows[-1]["env_steps"])
+    values = [float(r[key]) for r in rows if float(r["env_steps"]) > end - last_steps]
+    values = [v for v in values if np.isfinite(v)]
+    return float(np.mean(values)) if values else float("nan")
+
+
+def compare_groups(groups: dict[str, list[Path]], png: Path, last_steps: int = 50_000) -> dict:
+    """Learning curves of groups of runs (e.g. two trainers, three seeds each) on shared
+    axes, and per run the training speed and episode return over the last `last_steps`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    summary: dict[str, list[dict]] = {}
+    for (label, folders), color in zip(groups.items(), ("C0", "C3", "C2", "C1"), strict=False):
+        for k, folder in enumerate(folders):
+            rows = read_curve(folder / "curve.csv")
+            steps = np.array([float(r["env_steps"]) for r in rows]) / 1e6
+            name = label if k == 0 else None
+            axes[0].plot(steps, [float(r["speed_mps"]) for r in rows], color=color, lw=1,
+                         alpha=0.8, label=name)
+            axes[1].plot(steps, [float(r["episode_return"]) for r in rows], color=color, lw=1,
+                         alpha=0.8, label=name)
+            summary.setdefault(label, []).append(
+                {"run": str(folder), "speed_mps": late_mean(rows, "speed_mps", last_steps),
+                 "episode_return": late_mean(rows, "episode_return", last_steps),
+                 "env_steps": int(rows[-1]["env_steps"]), "wall_s": float(rows[-1]["wall_s"])})
+    axes[0].set_ylabel("training forward speed [m/s]")
+    axes[1].set_ylabel("episode return (finished episodes)")
+    for ax in axes:
+        ax.set_xlabel("environment steps [millions]")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    """CLI: python -m stoch2_policy.curves --group NAME RUN... [--group ...] --out PNG."""
+    import argparse
+    import json
+
+    ap = argparse.ArgumentParser(description="Compare the learning curves of groups of runs.")
+    ap.add_argument("--group", nargs="+", action="append", required=True,
+                    metavar=("NAME", "RUN"), help="a label and its run folders")
+    ap.add_argument("--out", type=Path, required=True, help="PNG to write")
+    ap.add_argument("--last-steps", type=int, default=50_000)
+    a = ap.parse_args(argv)
+    groups = {g[0]: [Path(p) for p in g[1:]] for g in a.group}
+    summary = compare_groups(groups, a.out, a.last_steps)
+    for label, runs in summary.items():
+        speeds = [r["speed_mps"] for r in runs]
+        returns = [r["episode_return"] for r in runs]
+        print(f"{label}: speed {np.mean(speeds):.3f} ± {np.std(speeds):.3f} m/s, return "
+              f"{np.mean(returns):.1f} ± {np.std(returns):.1f} (last {a.last_steps} steps; "
+              f"{len(runs)} runs)")
+    a.out.with_suffix(".json").write_text(json.dumps(summary, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
