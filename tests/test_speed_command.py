@@ -93,7 +93,8 @@ def command_file(tmp_path):
         model.actor[-2].weight.normal_()
     path = tmp_path / "cmd.pt"
     export_policy(model, path, {"spine": "active", "v_des": 2.0,
-                                "env_config": {"v_des_min": 0.4, "v_des_max": 2.6}})
+                                "env_config": {"speed_command": True, "prior": "none",
+                                               "v_des_min": 0.4, "v_des_max": 2.6}})
     return path
 
 

@@ -8,6 +8,11 @@ With `speed_command=True` the env trains one policy for a range of speeds: the t
 v_des is drawn uniformly from [v_des_min, v_des_max] at each reset and again every
 `command_hold_steps`, and is appended to the observation (35-D). `reset(options=
 {"v_des": v})` holds a fixed command for the whole episode (evaluation).
+
+The env owns the prior (`prior.Prior`) and takes the policy's raw output in
+[-1, 1]^action_dim: 5-D for 'none' (the study's method) and 'scripted', 7-D for
+'rhythm' (residual, frequency, stride scale), whose observation carries the generator's
+phase (sin phi, cos phi) after the 34 and before the command.
 """
 
 from __future__ import annotations
@@ -20,6 +25,8 @@ import numpy as np
 from stoch2_policy import action as A
 from stoch2_policy import observation as O
 from stoch2_policy.gait import BoundGait
+from stoch2_policy.prior import PRIORS, RHYTHM_NAMES, Prior
+from stoch2_policy.rhythm import RhythmConfig
 from stoch2_sim import robot as R
 from stoch2_sim.simulator import SimConfig, Simulator
 
@@ -34,7 +41,8 @@ class EnvConfig:
     w_energy: float = 0.02  # [1/J] weight of the energy term
     episode_steps: int = 1000  # control steps per episode (10 s at 100 Hz)
     spine: str = "active"  # 'active' or 'rigid'
-    prior: str = "scripted"  # 'scripted': residual on the scripted bound; 'none': plain
+    prior: str = "scripted"  # 'scripted': residual on the scripted bound; 'none': plain;
+    #                         'rhythm': residual on the generator whose rhythm the policy sets
     residual_scale: float = 0.5  # largest residual, in normalised action units
     randomize: bool = False  # domain randomisation of friction and motor strength
     start_noise_rad: float = 0.01  # [rad] start-pitch noise
@@ -42,17 +50,50 @@ class EnvConfig:
     v_des_min: float = 0.4  # [m/s] range the command is drawn from
     v_des_max: float = 2.6  # [m/s]
     command_hold_steps: int = 250  # control steps between command draws
+    rhythm_frequency_min_hz: float = 2.7  # [Hz] 'rhythm': generator frequency at output -1
+    rhythm_frequency_max_hz: float = 10.8  # [Hz] at output +1 (0 gives the geometric mean)
+    rhythm_stride_min: float = 0.5  # 'rhythm': alpha-sweep scale at output -1
+    rhythm_stride_max: float = 2.0  # at output +1 (0 gives the geometric mean)
+
+    def __post_init__(self):
+        if self.prior not in PRIORS:
+            raise ValueError(f"prior must be one of {list(PRIORS)}, got {self.prior!r}")
+
+    @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The observation's entries: 34 [+ phase for 'rhythm'] [+ command]."""
+        return O.input_layout(self.prior == "rhythm", self.speed_command)[0]
 
     @property
     def obs_dim(self) -> int:
-        """Observation size: 34, plus the command for a speed-conditioned env."""
-        return O.OBS_DIM + (len(O.COMMAND_NAMES) if self.speed_command else 0)
+        """Observation size: 34, + 2 phase inputs for 'rhythm', + 1 for the speed command."""
+        return len(self.obs_names)
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """What each policy output drives: the 5-D action [+ the rhythm's two]."""
+        return A.ACTION_NAMES + (RHYTHM_NAMES if self.prior == "rhythm" else ())
+
+    @property
+    def action_dim(self) -> int:
+        """Policy output size: 5, or 7 for 'rhythm'."""
+        return len(self.action_names)
 
     def prior_gait(self) -> BoundGait | None:
-        """The trajectory-generator prior, or None."""
-        if self.prior not in ("scripted", "none"):
-            raise ValueError(f"prior must be 'scripted' or 'none', got {self.prior!r}")
-        return BoundGait() if self.prior == "scripted" else None
+        """The gait of the prior ('scripted' and 'rhythm' share its shape), or None."""
+        return None if self.prior == "none" else BoundGait()
+
+    def make_prior(self, control_dt_s: float | None = None) -> Prior:
+        """The prior the policy's output acts on; its rhythm steps every `control_dt_s` [s]
+        (default: the simulator's default control period, which the env runs)."""
+        rhythm = None
+        if self.prior == "rhythm":
+            dt = {} if control_dt_s is None else {"control_dt_s": control_dt_s}
+            rhythm = RhythmConfig(frequency_min_hz=self.rhythm_frequency_min_hz,
+                                  frequency_max_hz=self.rhythm_frequency_max_hz,
+                                  stride_min=self.rhythm_stride_min,
+                                  stride_max=self.rhythm_stride_max, **dt)
+        return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm)
 
 
 def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
@@ -66,16 +107,16 @@ def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
 
 
 class Stoch2BoundEnv(gym.Env):
-    """Gymnasium env: 34-D (35-D with the speed command) observation, 5-D action in [-1, 1]."""
+    """Gymnasium env: observation of config.obs_dim, raw policy output of config.action_dim."""
 
     metadata = {"render_modes": []}
 
     def __init__(self, **kwargs):
         self.config = EnvConfig(**kwargs)
-        self._prior = self.config.prior_gait()
+        self._prior = self.config.make_prior(self._sim_config(0).control_dt_s)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.config.obs_dim,),
                                                 np.float32)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (A.ACTION_DIM,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (self.config.action_dim,), np.float32)
         self._sim: Simulator | None = None
         self._steps = 0
         self.v_des = self.config.v_des
@@ -99,6 +140,7 @@ class Stoch2BoundEnv(gym.Env):
                 self._sim.close()
             self._sim = Simulator(self._sim_config(episode_seed))
         state = self._sim.reset(seed=episode_seed)
+        self._prior.reset()
         self._steps = 0
         self._x = float(state.base_position[0])
         fixed = (options or {}).get("v_des")
@@ -112,14 +154,13 @@ class Stoch2BoundEnv(gym.Env):
         return float(self.np_random.uniform(self.config.v_des_min, self.config.v_des_max))
 
     def _observe(self, state) -> np.ndarray:
-        obs = O.from_state(state)
-        return O.with_command(obs, self.v_des) if self.config.speed_command else obs
+        command = self.v_des if self.config.speed_command else None
+        return O.policy_input(O.from_state(state), self._prior.observation(), command)
 
     def step(self, action):
         """One control step; returns (obs, reward, terminated, truncated, info)."""
         sim = self._sim
-        prior = self._prior.action(sim.state.time_s) if self._prior is not None else None
-        physical = A.compose(action, prior, self.config.residual_scale)
+        physical = self._prior.action(action, sim.state.time_s)
         state = sim.step(A.joint_targets(physical, self.config.spine).position)
         self._steps += 1
         x = float(state.base_position[0])
@@ -130,6 +171,8 @@ class Stoch2BoundEnv(gym.Env):
         truncated = self._steps >= self.config.episode_steps
         info = {"speed_mps": speed, "energy_j": state.energy_j, "v_des": self.v_des,
                 **{f"reward/{k}": v for k, v in terms.items()}}
+        if self._prior.phase_inputs:
+            info["frequency_hz"] = self._prior.frequency_hz
         if (self.config.speed_command and not self._fixed_command
                 and self._steps % self.config.command_hold_steps == 0):
             self.v_des = self._draw_command()  # the next observation carries the new command

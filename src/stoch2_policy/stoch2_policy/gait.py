@@ -29,21 +29,27 @@ class BoundGait:
     spine_rad: float = 0.113  # [rad] spine amplitude (beta = -spine at front touchdown)
     spine_lag: float = -0.32  # spine phase shift [cycles]
 
-    def foot(self, phase: float) -> tuple[float, float]:
-        """(r, alpha) of one pair at its phase in [0, 1), 0 = touchdown."""
+    def foot(self, phase: float, stride_scale: float = 1.0) -> tuple[float, float]:
+        """(r, alpha) of one pair at its phase in [0, 1), 0 = touchdown.
+
+        stride_scale multiplies the alpha sweep (1: the scripted stride)."""
         phase %= 1.0
+        sweep = self.sweep_rad * stride_scale
         if phase < self.duty:
             s = phase / self.duty
             r = self.stance_r_m + self.push_m * math.sin(math.pi * s)
-            return r, self.alpha_offset_rad + self.sweep_rad * (1.0 - 2.0 * s)
+            return r, self.alpha_offset_rad + sweep * (1.0 - 2.0 * s)
         s = (phase - self.duty) / (1.0 - self.duty)
-        alpha = self.alpha_offset_rad - self.sweep_rad * math.cos(math.pi * s)
+        alpha = self.alpha_offset_rad - sweep * math.cos(math.pi * s)
         return self.stance_r_m - self.lift_m * math.sin(math.pi * s), alpha
 
-    def action(self, time_s: float) -> np.ndarray:
-        """Physical 5-D action at `time_s`."""
-        phase = time_s * self.frequency_hz
-        r_f, a_f = self.foot(phase)
-        r_b, a_b = self.foot(phase - self.rear_lag)
+    def at_phase(self, phase: float, stride_scale: float = 1.0) -> np.ndarray:
+        """Physical 5-D action at the front pair's phase [cycles]."""
+        r_f, a_f = self.foot(phase, stride_scale)
+        r_b, a_b = self.foot(phase - self.rear_lag, stride_scale)
         beta = -self.spine_rad * math.cos(2.0 * math.pi * (phase - self.spine_lag))
         return np.array([r_f, a_f, r_b, a_b, beta])
+
+    def action(self, time_s: float) -> np.ndarray:
+        """Physical 5-D action at `time_s` (the fixed clock: phase = time * frequency)."""
+        return self.at_phase(time_s * self.frequency_hz)

@@ -4,9 +4,10 @@ Layout: 10 joint angles [rad], 10 joint velocities [rad/s] / VELOCITY_SCALE,
 10 joint torques [N m] / TORQUE_SCALE (all in robot.MOTOR_JOINTS order), then the
 body orientation quaternion (x, y, z, w).
 
-A speed-conditioned policy (one policy for every target speed, instead of the study's
-one policy per speed) takes the commanded forward speed [m/s] as a 35th input,
-appended by `with_command`.
+A policy on the rhythm generator (env prior "rhythm") also takes the generator's phase
+as (sin phi, cos phi) after the 34, and a speed-conditioned policy (one policy for every
+target speed, instead of the study's one policy per speed) takes the commanded forward
+speed [m/s] last: `policy_input` assembles 34 [+ 2 phase] [+ 1 command], in that order.
 """
 
 from __future__ import annotations
@@ -22,8 +23,19 @@ OBS_NAMES = tuple(
     [f"q.{n}" for n in R.MOTOR_JOINTS] + [f"dq.{n}" for n in R.MOTOR_JOINTS]
     + [f"tau.{n}" for n in R.MOTOR_JOINTS] + ["quat.x", "quat.y", "quat.z", "quat.w"]
 )
+OBS_SCALES = tuple([1.0] * R.NUM_MOTORS + [VELOCITY_SCALE] * R.NUM_MOTORS
+                   + [TORQUE_SCALE] * R.NUM_MOTORS + [1.0] * 4)
+"""Physical units per observation unit, entry by entry with OBS_NAMES."""
+PHASE_NAMES = ("phase.sin", "phase.cos")
+"""Inputs a policy on the rhythm generator takes after the 34-D observation."""
 COMMAND_NAMES = ("cmd.v_des",)
-"""Inputs a speed-conditioned policy takes after the 34-D observation."""
+"""Inputs a speed-conditioned policy takes last."""
+
+
+def input_layout(phase: bool, command: bool) -> tuple[tuple[str, ...], tuple[float, ...]]:
+    """Names and scales of a policy's inputs: 34 [+ phase] [+ command], in that order."""
+    extra = (PHASE_NAMES if phase else ()) + (COMMAND_NAMES if command else ())
+    return OBS_NAMES + extra, OBS_SCALES + (1.0,) * len(extra)
 
 
 def assemble(position, velocity, effort, orientation_xyzw) -> np.ndarray:
@@ -54,3 +66,9 @@ def with_command(obs: np.ndarray, v_des: float) -> np.ndarray:
     if not np.isfinite(v_des):
         raise ValueError(f"commanded speed v_des must be finite, got {v_des!r}")
     return np.append(obs, np.float32(v_des)).astype(np.float32)
+
+
+def policy_input(obs: np.ndarray, phase: np.ndarray, v_des: float | None) -> np.ndarray:
+    """34-D observation + the phase inputs (may be empty) + the command (None: no command)."""
+    full = np.concatenate([obs, phase]).astype(np.float32)
+    return full if v_des is None else with_command(full, v_des)

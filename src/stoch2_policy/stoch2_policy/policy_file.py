@@ -7,6 +7,7 @@ The file is a `torch.save` of plain tensors and JSON-able metadata, read back wi
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict
 from pathlib import Path
 
@@ -14,15 +15,24 @@ import numpy as np
 import torch
 from torch import nn
 
-from stoch2_policy import action as A
 from stoch2_policy import observation as O
 from stoch2_policy.gait import BoundGait
 from stoch2_policy.ppo import ActorCritic, Normalizer, mlp
+from stoch2_policy.prior import Prior
 from stoch2_sim import robot as R
 
-FORMAT = "stoch2-policy/1"
-STRUCTURE_KEYS = ("obs_dim", "action_dim", "hidden", "joint_order", "obs_names", "commands")
-"""Metadata that describes the network (export_policy writes it); the rest is provenance."""
+FORMAT = "stoch2-policy/2"
+"""Files that record their whole layout: observation names and scales, action names and
+ranges, the prior and its generator."""
+FORMAT_V1 = "stoch2-policy/1"
+"""The released files before the layout was recorded; read as the layout they were
+trained with (scales 10 rad/s and 7 N m, the 5-D action, the prior their gait names)."""
+LAYOUT_KEYS = ("obs_dim", "obs_names", "obs_scales", "commands", "action_dim", "action_names",
+               "action_low", "action_high", "joint_order")
+"""The layout a file records, checked entry by entry against what this stack builds."""
+STRUCTURE_KEYS = ("hidden", "generator", *LAYOUT_KEYS)
+"""Metadata that describes the network and its layout (export_policy writes it); the rest,
+with the prior, its residual scale and gait, is provenance."""
 
 
 class PolicyFileError(ValueError):
@@ -30,8 +40,7 @@ class PolicyFileError(ValueError):
 
 
 class DeployedActor(nn.Module):
-    """Normaliser + actor: raw observation (34-D, or 35-D with the speed command) ->
-    policy output in [-1, 1]^5."""
+    """Normaliser + actor: raw policy input (layout: `layout`) -> policy output in [-1, 1]^k."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: list[int]):
         super().__init__()
@@ -43,31 +52,84 @@ class DeployedActor(nn.Module):
         return self.actor(self.normalizer(obs))
 
 
+def layout(prior: Prior, command: bool) -> dict:
+    """The observation and action layout of a policy on `prior` (JSON-able)."""
+    names, scales = O.input_layout(prior.phase_inputs, command)
+    low, high = prior.output_range()
+    return {"obs_dim": len(names), "obs_names": list(names), "obs_scales": list(scales),
+            "commands": list(O.COMMAND_NAMES) if command else [],
+            "action_dim": prior.output_dim, "action_names": list(prior.output_names),
+            "action_low": low, "action_high": high, "joint_order": list(R.MOTOR_JOINTS),
+            **prior.metadata()}
+
+
+def _env_config(metadata: dict):
+    from stoch2_policy.env import EnvConfig  # training's side: the node never loads the env
+
+    settings = metadata.get("env_config") or {}
+    unknown = sorted(set(settings) - set(EnvConfig.__dataclass_fields__))
+    if unknown:
+        raise ValueError(f"export_policy: env_config.{unknown[0]} is not an EnvConfig field")
+    return EnvConfig(**settings)
+
+
 def export_policy(model: ActorCritic, path: Path, metadata: dict) -> None:
-    """Write the deployable part of `model` with its metadata."""
-    hidden = [m.out_features for m in model.actor if isinstance(m, nn.Linear)][:-1]
-    obs_dim = model.normalizer.mean.shape[0]
-    commands = list(O.COMMAND_NAMES[:obs_dim - O.OBS_DIM])
-    structure = (obs_dim, A.ACTION_DIM, hidden, list(R.MOTOR_JOINTS),
-                 list(O.OBS_NAMES) + commands, commands)
-    meta = {**dict(zip(STRUCTURE_KEYS, structure, strict=True)), **metadata}
+    """Write the deployable part of `model` with its metadata; the layout comes from
+    metadata["env_config"] (EnvConfig defaults where absent) and must fit the model."""
+    linear = [m.out_features for m in model.actor if isinstance(m, nn.Linear)]
+    env = _env_config(metadata)
+    lay = layout(env.make_prior(), env.speed_command)
+    sizes = {"obs_dim": model.normalizer.mean.shape[0], "action_dim": linear[-1]}
+    for key, size in sizes.items():
+        if size != lay[key]:
+            raise ValueError(f"export_policy: the model's {key} is {size}, env_config (prior "
+                             f"{env.prior!r}, speed_command {env.speed_command}) gives {lay[key]}")
+    for key, want in lay.items():
+        if key in metadata and json.loads(json.dumps(metadata[key])) != want:
+            raise ValueError(f"export_policy: metadata {key} is {metadata[key]!r}, its "
+                             f"env_config gives {want!r}")
+    meta = {**metadata, **lay, "hidden": linear[:-1]}
     state = {f"actor.{k}": v for k, v in model.actor.state_dict().items()}
     state.update({f"normalizer.{k}": v for k, v in model.normalizer.state_dict().items()})
     path.parent.mkdir(parents=True, exist_ok=True)
     torch.save({"format": FORMAT, "metadata": json.dumps(meta), "state_dict": state}, path)
 
 
-def _check(path: Path, meta: dict) -> None:
-    commands = meta.get("commands", [])
+def _differs(key: str, got, want) -> str | None:
+    """Where a recorded layout field differs from this stack's, in words (None: it agrees)."""
+    if not isinstance(want, list):
+        return None if got == want else f"{key} is {got!r}, this stack needs {want!r}"
+    if not isinstance(got, list) or len(got) != len(want):
+        return f"{key} is {got!r}, this stack needs {want!r}"
+    for i, (g, w) in enumerate(zip(got, want, strict=True)):
+        same = (isinstance(g, (int, float)) and not isinstance(w, str)
+                and math.isclose(g, w, rel_tol=1e-12)) or g == w
+        if not same:
+            return f"{key}[{i}] is {g!r}, this stack needs {w!r}"
+    return None
+
+
+def _check(path: Path, meta: dict, version: str) -> dict:
+    """The file's metadata with its layout checked (and, for v1, filled in); PolicyFileError
+    naming the first field that differs from what this stack builds."""
+    commands = meta.get("commands") or []
     if list(commands) != list(O.COMMAND_NAMES[:len(commands)]):
         raise PolicyFileError(f"policy file {path}: commands {commands!r} are not known here "
                               f"(this stack offers {list(O.COMMAND_NAMES)!r})")
-    expected = {"obs_dim": O.OBS_DIM + len(commands), "action_dim": A.ACTION_DIM,
-                "joint_order": list(R.MOTOR_JOINTS)}
-    for key, want in expected.items():
-        if meta.get(key) != want:
-            raise PolicyFileError(f"policy file {path}: {key} is {meta.get(key)!r}, "
-                                  f"this stack needs {want!r}")
+    if version == FORMAT_V1:
+        meta = {**meta, "prior": "scripted" if meta.get("gait") else "none", "generator": None}
+    try:
+        prior = Prior.from_metadata(meta)
+    except ValueError as exc:
+        raise PolicyFileError(f"policy file {path}: {exc}") from exc
+    want = layout(prior, bool(commands))
+    for key in LAYOUT_KEYS:
+        if key not in meta and version == FORMAT_V1:
+            continue  # v1 files did not record it: the layout they were trained with
+        problem = _differs(key, meta.get(key), want[key]) if key in meta else f"{key} is missing"
+        if problem:
+            raise PolicyFileError(f"policy file {path}: {problem}")
+    return {**meta, **{k: want[k] for k in LAYOUT_KEYS}, "format": version}
 
 
 def read_policy(path: Path) -> tuple[DeployedActor, dict]:
@@ -80,10 +142,11 @@ def read_policy(path: Path) -> tuple[DeployedActor, dict]:
     except Exception as exc:  # truncated, corrupt, or carrying pickled code
         raise PolicyFileError(f"policy file {path}: cannot be read ({exc.__class__.__name__}:"
                               f" {str(exc).splitlines()[0][:200]})") from exc
-    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
-        raise PolicyFileError(f"policy file {path}: not a {FORMAT} file")
-    meta = json.loads(blob["metadata"])
-    _check(path, meta)
+    version = blob.get("format") if isinstance(blob, dict) else None
+    if version not in (FORMAT, FORMAT_V1):
+        raise PolicyFileError(f"policy file {path}: format {version!r} is not one this stack "
+                              f"reads ({FORMAT!r}, {FORMAT_V1!r})")
+    meta = _check(path, json.loads(blob["metadata"]), version)
     actor = DeployedActor(meta["obs_dim"], meta["action_dim"], meta["hidden"])
     try:
         actor.load_state_dict(blob["state_dict"])
@@ -95,18 +158,18 @@ def read_policy(path: Path) -> tuple[DeployedActor, dict]:
 
 
 class PolicyController:
-    """A learned policy as a controller: observation (+ prior at time t) -> physical action.
+    """A learned policy as a controller: observation -> actor -> its prior -> physical action.
 
-    A speed-conditioned policy also takes the commanded speed (`set_command`); it starts
-    at the v_des its metadata records."""
+    The prior is the env's (`prior.Prior`): for a rhythm policy it holds the phase, which
+    `reset()` restarts and every `act()` advances by one control step. A speed-conditioned
+    policy also takes the commanded speed (`set_command`); it starts at the v_des its
+    metadata records."""
 
     def __init__(self, actor: DeployedActor, metadata: dict, name: str):
         self.actor = actor
         self.metadata = metadata
         self.name = name
-        gait = metadata.get("gait")
-        self.prior = BoundGait(**gait) if gait else None
-        self.residual_scale = float(metadata.get("residual_scale", 0.0))
+        self.prior = Prior.from_metadata(metadata)
         self.takes_command = bool(metadata.get("commands"))
         env = metadata.get("env_config", {})
         self.command_range = (float(env.get("v_des_min", -np.inf)),
@@ -114,7 +177,8 @@ class PolicyController:
         self.v_des = float(metadata.get("v_des", 0.0))
 
     def reset(self) -> None:
-        """Stateless: nothing to reset."""
+        """Restart the prior's rhythm (the only state)."""
+        self.prior.reset()
 
     def set_command(self, v_des: float) -> None:
         """Commanded forward speed [m/s]; ValueError outside the range it was trained on.
@@ -130,12 +194,11 @@ class PolicyController:
 
     @torch.no_grad()
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
-        """Deterministic physical action."""
-        if self.takes_command:
-            observation = O.with_command(observation, self.v_des)
-        out = self.actor(torch.as_tensor(observation, dtype=torch.float32)).numpy()
-        prior = self.prior.action(time_s) if self.prior is not None else None
-        return A.compose(out, prior, self.residual_scale)
+        """Deterministic physical action for the 34-D observation at sim time `time_s`."""
+        command = self.v_des if self.takes_command else None
+        x = O.policy_input(observation, self.prior.observation(), command)
+        out = self.actor(torch.as_tensor(x, dtype=torch.float32)).numpy()
+        return self.prior.action(out, time_s)
 
 
 def load_policy(path: Path) -> PolicyController:
@@ -158,6 +221,9 @@ def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float
     Returns the file's metadata."""
     actor, meta = read_policy(path)
     old_dim, new_dim = meta["obs_dim"], model.normalizer.mean.shape[0]
+    if model.log_std.shape[0] != meta["action_dim"]:
+        raise PolicyFileError(f"policy file {path}: has {meta['action_dim']} outputs, this run "
+                              f"{model.log_std.shape[0]}")
     if new_dim < old_dim or (new_dim > old_dim and command_range is None):
         raise PolicyFileError(f"policy file {path}: takes {old_dim} inputs, this run {new_dim}")
     targets = model.actor.state_dict()  # views of model's parameters

@@ -1,0 +1,138 @@
+"""What a policy's output acts on: nothing, the scripted bound, or the rhythm generator.
+
+The one mapping from a policy's raw output in [-1, 1]^k to the physical 5-D action; the
+training env and every learned controller (in-process evaluation and policy_node) hold
+a Prior and call it once per control step. Output layouts (k = output_dim):
+
+- 'none' (5): the normalised action itself (the study's method);
+- 'scripted' (5): a residual of at most residual_scale, in normalised action units, on
+  the scripted bound's action at sim time t (the released policies);
+- 'rhythm' (7): the same residual on the rhythm generator's action at its phase phi_t,
+  then the generator's frequency and its stride scale (rhythm.py: the step order).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+
+import numpy as np
+
+from stoch2_policy import action as A
+from stoch2_policy.gait import BoundGait
+from stoch2_policy.rhythm import RhythmConfig, RhythmGenerator
+
+PRIORS = ("scripted", "none", "rhythm")
+RHYTHM_NAMES = ("rhythm.frequency_hz", "rhythm.stride_scale")
+"""Outputs of a rhythm policy after the 5-D residual."""
+FREQUENCY, STRIDE = 5, 6  # indices of the rhythm outputs
+GENERATOR_KIND = "bound_rhythm/1"
+"""The rhythm generator as policy files name it (rhythm.py's phase and step order)."""
+
+
+class Prior:
+    """Policy output -> physical 5-D action for one prior; holds the rhythm's phase."""
+
+    def __init__(self, kind: str, residual_scale: float = 0.5, gait: BoundGait | None = None,
+                 rhythm: RhythmConfig | None = None):
+        if kind not in PRIORS:
+            raise ValueError(f"prior must be one of {list(PRIORS)}, got {kind!r}")
+        self.kind = kind
+        self.residual_scale = 0.0 if kind == "none" else float(residual_scale)
+        self.gait = None if kind == "none" else (gait or BoundGait())
+        self.rhythm = RhythmGenerator(rhythm, self.gait) if kind == "rhythm" else None
+        self.frequency_hz = self.gait.frequency_hz if kind == "scripted" else float("nan")
+        """The generator's frequency of the last step [Hz] (the fixed clock for 'scripted')."""
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        """What each policy output drives."""
+        return A.ACTION_NAMES + (RHYTHM_NAMES if self.rhythm else ())
+
+    @property
+    def output_dim(self) -> int:
+        """Number of policy outputs."""
+        return len(self.output_names)
+
+    def output_range(self) -> tuple[list[float], list[float]]:
+        """Physical (low, high) of what each output drives: the action box, then f and stride."""
+        low, high = list(A.ACTION_LOW), list(A.ACTION_HIGH)
+        if self.rhythm:
+            c = self.rhythm.config
+            low += [c.frequency_min_hz, c.stride_min]
+            high += [c.frequency_max_hz, c.stride_max]
+        return [float(v) for v in low], [float(v) for v in high]
+
+    @property
+    def phase_inputs(self) -> bool:
+        """Whether the policy observes the generator's phase."""
+        return self.rhythm is not None
+
+    def reset(self) -> None:
+        """Restart the rhythm's phase (nothing else has state)."""
+        if self.rhythm:
+            self.rhythm.reset()
+            self.frequency_hz = float("nan")
+
+    def observation(self) -> np.ndarray:
+        """Inputs the prior adds to the observation: (sin phi, cos phi), or none."""
+        return self.rhythm.observation() if self.rhythm else np.zeros(0, dtype=np.float32)
+
+    def action(self, output: np.ndarray, time_s: float) -> np.ndarray:
+        """One control step: the policy's raw output -> physical 5-D action (advances phi)."""
+        out = np.asarray(output, dtype=float)
+        if out.shape != (self.output_dim,):
+            raise ValueError(f"policy output: expected {self.output_dim} values for prior "
+                             f"{self.kind!r}, got shape {out.shape}")
+        if not np.all(np.isfinite(out)):
+            raise ValueError(f"policy output: values must be finite, got {out.tolist()}")
+        if self.kind == "none":
+            return A.compose(out, None, 0.0)
+        if self.kind == "scripted":
+            return A.compose(out, self.gait.action(time_s), self.residual_scale)
+        config = self.rhythm.config
+        base = self.rhythm.action(config.stride_scale(out[STRIDE]))
+        physical = A.compose(out[:FREQUENCY], base, self.residual_scale)
+        self.frequency_hz = config.frequency_hz(out[FREQUENCY])
+        self.rhythm.advance(self.frequency_hz)
+        return physical
+
+    def metadata(self) -> dict:
+        """The prior as policy files record it (JSON-able)."""
+        generator = None
+        if self.rhythm:
+            generator = {"kind": GENERATOR_KIND, **asdict(self.rhythm.config)}
+        return {"prior": self.kind, "residual_scale": self.residual_scale,
+                "gait": asdict(self.gait) if self.gait else None, "generator": generator}
+
+    @classmethod
+    def from_metadata(cls, meta: dict) -> Prior:
+        """The prior a policy file records; ValueError naming the field it cannot use."""
+        kind = meta.get("prior")
+        if kind not in PRIORS:
+            raise ValueError(f"prior is {kind!r}, this stack knows {list(PRIORS)}")
+        gait = _build(BoundGait, meta.get("gait"), "gait") if kind != "none" else None
+        generator = meta.get("generator")
+        if kind != "rhythm":
+            if generator is not None:
+                raise ValueError(f"generator is {generator!r} for prior {kind!r}, needs null")
+            return cls(kind, meta.get("residual_scale", 0.0), gait)
+        if not isinstance(generator, dict) or generator.get("kind") != GENERATOR_KIND:
+            got = generator.get("kind") if isinstance(generator, dict) else generator
+            raise ValueError(f"generator.kind is {got!r}, this stack knows {GENERATOR_KIND!r}")
+        fields = {k: v for k, v in generator.items() if k != "kind"}
+        return cls(kind, meta.get("residual_scale", 0.0), gait,
+                   _build(RhythmConfig, fields, "generator"))
+
+
+def _build(cls, fields, name: str):
+    """cls(**fields), with an error that names the unknown or missing entries."""
+    if not isinstance(fields, dict):
+        raise ValueError(f"{name} is {fields!r}, needs an object of {cls.__name__} fields")
+    known = cls.__dataclass_fields__
+    unknown, missing = sorted(set(fields) - set(known)), [k for k in known if k not in fields]
+    if unknown:
+        raise ValueError(f"{name}.{unknown[0]} is not a {cls.__name__} field this stack knows")
+    if missing:
+        raise ValueError(f"{name}.{missing[0]} is missing")
+    return cls(**fields)
+
