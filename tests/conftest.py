@@ -2,5 +2,31 @@
 
 import os
 
+import pytest
+
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
+
+
+@pytest.fixture(scope="session")
+def rhythm_policy(tmp_path_factory):
+    """A rhythm policy file (36 inputs, 7 outputs) exported from a seeded random ActorCritic:
+    small residuals, and a frequency output that varies with the observation (about
+    4-7 Hz over the first 3 s of the bound, no fall)."""
+    from dataclasses import asdict
+
+    import torch
+
+    from stoch2_policy.env import EnvConfig
+    from stoch2_policy.policy_file import export_policy
+    from stoch2_policy.ppo import ActorCritic
+
+    torch.manual_seed(11)
+    model = ActorCritic(36, 7)
+    with torch.no_grad():
+        model.actor[-2].weight.normal_(0.0, 0.1)
+        model.actor[-2].weight[5].normal_(0.0, 0.5)  # the frequency output
+    path = tmp_path_factory.mktemp("rhythm") / "rhythm.pt"
+    export_policy(model, path, {"spine": "active", "v_des": 2.0,
+                                "env_config": asdict(EnvConfig(prior="rhythm"))})
+    return path

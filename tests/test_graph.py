@@ -20,31 +20,35 @@ from stoch2_sim import robot as R
 
 SECONDS = 5.0  # [s] sim time (>= 2 s for the graph checks, 5 s for parity)
 STEPS = round(SECONDS / 0.01)
+RHYTHM_SECONDS = 3.0  # [s] sim time of the learned-rhythm parity run
 
 
-def graph_config(path) -> str:
+def graph_config(path, controller: str = "scripted", seconds: float = SECONDS) -> str:
     """ros__parameters for the three nodes, the sim matching EvalConfig().sim_config(0)."""
-    settings = I.SimNodeSettings(mode="lockstep", duration_s=SECONDS, watchdog_timeout_s=30.0,
+    settings = I.SimNodeSettings(mode="lockstep", duration_s=seconds, watchdog_timeout_s=30.0,
                                  wait_subscribers=2, wait_all_topics=True)
     params = {
         "sim_node": {"ros__parameters": I.to_parameters(EvalConfig().sim_config(0), settings)},
-        "policy_node": {"ros__parameters": {"controller": "scripted", "spine_mode": "active"}},
+        "policy_node": {"ros__parameters": {"controller": controller, "spine_mode": "active"}},
         "recorder_node": {"ros__parameters": {"topics": [t.name for t in I.TOPICS]}},
     }
     path.write_text(yaml.safe_dump(params))
     return str(path)
 
 
-@pytest.fixture(scope="module")
-def graph(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("graph")
-    config = bringup.BringupConfig(config=graph_config(tmp / "graph.yaml"), out=str(tmp / "bag"),
-                                   duration_s=SECONDS, log_dir=str(tmp / "logs"),
-                                   wall_limit_s=60.0)
+def _run_graph(tmp, controller: str, seconds: float) -> dict:
+    config = bringup.BringupConfig(config=graph_config(tmp / "graph.yaml", controller, seconds),
+                                   out=str(tmp / "bag"), duration_s=seconds,
+                                   log_dir=str(tmp / "logs"), wall_limit_s=60.0)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     codes = bringup.run(config, env)
     logs = {p.stem: p.read_text() for p in (tmp / "logs").iterdir()}
     return {"codes": codes, "bag": tmp / "bag", "logs": logs, "topics": read_bag(tmp / "bag")}
+
+
+@pytest.fixture(scope="module")
+def graph(tmp_path_factory):
+    return _run_graph(tmp_path_factory.mktemp("graph"), "scripted", SECONDS)
 
 
 def _stamps(items) -> list[int]:
@@ -99,6 +103,31 @@ def test_lockstep_graph_matches_in_process_run_trial(graph):
     print(f"parity over {SECONDS} s: max |dq| {err_q:.3g} rad, max |dx| {err_x:.3g} m")
     assert err_q <= 1e-9 and err_x <= 1e-9
     assert summarize(bag)["distance_m"] == pytest.approx(summarize(ref)["distance_m"], abs=1e-9)
+
+
+def test_lockstep_graph_runs_a_learned_rhythm_policy_as_in_process(tmp_path, rhythm_policy):
+    """The rhythm's phase is controller state: the node must step it exactly as run_trial."""
+    graph = _run_graph(tmp_path, str(rhythm_policy), RHYTHM_SECONDS)
+    assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
+    controller = make_controller(str(rhythm_policy))
+    act, frequencies = controller.act, []
+
+    def recording_act(observation, time_s):
+        action = act(observation, time_s)
+        frequencies.append(controller.prior.frequency_hz)
+        return action
+
+    controller.act = recording_act
+    ref = run_trial(EvalConfig().sim_config(0), controller, RHYTHM_SECONDS)
+    bag = read_trace(graph["bag"])
+    steps = round(RHYTHM_SECONDS / 0.01)
+    assert bag.position.shape == ref.position.shape == (steps + 1, R.NUM_MOTORS)
+    assert np.ptp(frequencies) > 1.0  # the learned frequency really moves the phase
+    err_q = float(np.abs(bag.position - ref.position).max())
+    err_x = float(np.abs(bag.base_position - ref.base_position).max())
+    print(f"rhythm parity over {RHYTHM_SECONDS} s: max |dq| {err_q:.3g} rad, "
+          f"max |dx| {err_x:.3g} m, f {min(frequencies):.2f}-{max(frequencies):.2f} Hz")
+    assert err_q <= 1e-9 and err_x <= 1e-9
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])

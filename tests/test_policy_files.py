@@ -1,4 +1,4 @@
-"""Policy files: safe loading, clear errors, Ctrl-C during training, released policy."""
+"""Policy files: safe loading, clear errors, the recorded layout, Ctrl-C during training."""
 
 import json
 import os
@@ -11,7 +11,18 @@ import numpy as np
 import pytest
 import torch
 
-from stoch2_policy.policy_file import FORMAT, PolicyFileError, export_policy, read_policy
+from stoch2_policy import action as A
+from stoch2_policy.controllers import RELEASED_POLICIES, policy_path
+from stoch2_policy.env import EnvConfig, Stoch2BoundEnv
+from stoch2_policy.policy_file import (
+    FORMAT,
+    FORMAT_V1,
+    PolicyFileError,
+    export_policy,
+    load_policy,
+    read_policy,
+    warm_start,
+)
 from stoch2_policy.ppo import ActorCritic
 
 
@@ -69,6 +80,164 @@ def test_wrong_joint_order_is_named(good, tmp_path):
     torch.save(blob, bad)
     with pytest.raises(PolicyFileError, match="order.pt: joint_order"):
         read_policy(bad)
+
+
+def _edited(src, dst, edit):
+    """A copy of policy file `src` at `dst` with edit(metadata) applied."""
+    blob = torch.load(src, weights_only=True)
+    meta = json.loads(blob["metadata"])
+    edit(meta)
+    blob["metadata"] = json.dumps(meta)
+    torch.save(blob, dst)
+    return dst
+
+
+def _set(key, index, value):
+    def edit(meta):
+        meta[key][index] = value
+    return edit
+
+
+def test_new_files_record_the_whole_layout(good):
+    assert torch.load(good, weights_only=True)["format"] == FORMAT == "stoch2-policy/2"
+    _, meta = read_policy(good)
+    assert meta["obs_names"][10] == "dq.fl_hip_joint" and meta["obs_scales"][10] == 10.0
+    assert meta["obs_names"][20] == "tau.fl_hip_joint" and meta["obs_scales"][20] == 7.0
+    assert meta["obs_names"][30] == "quat.x" and meta["obs_scales"][30] == 1.0
+    assert meta["action_names"] == list(A.ACTION_NAMES)
+    # r in [0.150, 0.235] m, alpha in [-0.40, 0.40] rad, spine beta in [-0.26, 0.26] rad
+    assert meta["action_low"] == pytest.approx([0.150, -0.40, 0.150, -0.40, -0.26])
+    assert meta["action_high"] == pytest.approx([0.235, 0.40, 0.235, 0.40, 0.26])
+    assert (meta["prior"], meta["residual_scale"], meta["generator"]) == ("scripted", 0.5, None)
+
+
+def test_rhythm_file_records_its_generator_and_frequency_range(rhythm_policy):
+    _, meta = read_policy(rhythm_policy)
+    assert meta["obs_dim"] == 36 and meta["obs_names"][34:] == ["phase.sin", "phase.cos"]
+    assert meta["action_names"][5:] == ["rhythm.frequency_hz", "rhythm.stride_scale"]
+    assert meta["action_low"][5:] == [2.7, 0.5] and meta["action_high"][5:] == [10.8, 2.0]
+    assert meta["generator"]["kind"] == "bound_rhythm/1"
+    assert meta["generator"]["control_dt_s"] == 0.01 and meta["prior"] == "rhythm"
+
+
+@pytest.mark.parametrize("edit, message", [
+    (_set("obs_names", 30, "foo"), r"obs_names\[30\] is 'foo', this stack needs 'quat.x'"),
+    (_set("obs_scales", 12, 5.0), r"obs_scales\[12\] is 5.0, this stack needs 10.0"),
+    (_set("action_names", 4, "beta_deg"), r"action_names\[4\] is 'beta_deg'"),
+    (_set("action_high", 0, 0.3), r"action_high\[0\] is 0.3, this stack needs 0.235"),
+    (lambda meta: meta.pop("obs_scales"), "obs_scales is missing"),
+    (lambda meta: meta.update(prior="cpg"), "prior is 'cpg'"),
+])
+def test_a_layout_this_stack_does_not_know_is_refused_naming_the_field(good, tmp_path, edit,
+                                                                       message):
+    bad = _edited(good, tmp_path / "layout.pt", edit)
+    with pytest.raises(PolicyFileError, match="layout.pt: " + message):
+        read_policy(bad)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (_set("action_high", 5, 12.0), r"action_high\[5\] is 12.0, this stack needs 10.8"),
+    (_set("obs_names", 34, "phase.cos"), r"obs_names\[34\] is 'phase.cos'"),
+    (lambda meta: meta["generator"].update(kind="hopf"), "generator.kind is 'hopf'"),
+    (lambda meta: meta.update(generator=None), "generator.kind is None"),
+])
+def test_a_rhythm_layout_this_stack_does_not_know_is_refused(rhythm_policy, tmp_path, edit,
+                                                             message):
+    bad = _edited(rhythm_policy, tmp_path / "rhythm_bad.pt", edit)
+    with pytest.raises(PolicyFileError, match="rhythm_bad.pt: " + message):
+        read_policy(bad)
+
+
+def test_unknown_format_is_named(good, tmp_path):
+    blob = torch.load(good, weights_only=True)
+    torch.save({**blob, "format": "stoch2-policy/9"}, tmp_path / "future.pt")
+    with pytest.raises(PolicyFileError, match="future.pt: format 'stoch2-policy/9'"):
+        read_policy(tmp_path / "future.pt")
+
+
+@pytest.mark.parametrize("name", sorted(RELEASED_POLICIES))
+def test_released_v1_files_load_as_the_layout_they_were_trained_with(name):
+    controller = load_policy(policy_path(name))
+    meta = controller.metadata
+    assert meta["format"] == FORMAT_V1 and controller.prior.kind == "scripted"
+    assert meta["obs_scales"][10] == 10.0 and meta["action_dim"] == 5
+
+
+def test_a_v1_file_with_other_observation_names_is_refused(tmp_path):
+    bad = _edited(policy_path("spine"), tmp_path / "old.pt", _set("obs_names", 0, "q.hip"))
+    with pytest.raises(PolicyFileError, match=r"old.pt: obs_names\[0\] is 'q.hip'"):
+        read_policy(bad)
+
+
+@pytest.mark.parametrize("model, settings, message", [
+    ((34, 5), {"env_config": {"prior": "rhythm"}}, "obs_dim is 34, env_config .* gives 36"),
+    ((36, 5), {"env_config": {"prior": "rhythm"}}, "action_dim is 5, env_config .* gives 7"),
+    ((34, 5), {"env_config": {"gait_hz": 3}}, "env_config.gait_hz is not an EnvConfig field"),
+    ((34, 5), {"gait": {"frequency_hz": 3.0}}, "metadata gait is"),
+    ((34, 5), {"env_config": {"prior": "none"}, "residual_scale": 0.5}, "residual_scale"),
+])
+def test_export_refuses_a_model_or_metadata_its_env_config_does_not_fit(tmp_path, model,
+                                                                       settings, message):
+    with pytest.raises(ValueError, match=message):
+        export_policy(ActorCritic(*model), tmp_path / "x.pt", settings)
+    assert not (tmp_path / "x.pt").exists()
+
+
+def test_warm_start_refuses_a_file_with_other_outputs(good):
+    with pytest.raises(PolicyFileError, match="has 5 outputs, this run 7"):
+        warm_start(ActorCritic(36, 7), good, None)
+
+
+def test_rhythm_controller_advances_its_phase_per_act_and_reset_restarts_it(rhythm_policy):
+    controller = load_policy(rhythm_policy)
+    rng = np.random.default_rng(0)
+    observations = rng.normal(0.0, 0.3, (40, 34)).astype(np.float32)
+
+    def run():
+        controller.reset()
+        actions, hz = [], []
+        for k, obs in enumerate(observations):
+            actions.append(controller.act(obs, 0.01 * k))
+            hz.append(controller.prior.frequency_hz)
+        return np.array(actions), np.array(hz)
+
+    first, hz = run()
+    assert controller.prior.rhythm.phase_rad > 0.0 and np.ptp(hz) > 0.1  # f really varies
+    # phi after 40 steps = sum of 2 pi f_k dt, wrapped
+    assert controller.prior.rhythm.phase_rad == pytest.approx(
+        (2 * np.pi * 0.01 * hz.sum()) % (2 * np.pi), abs=1e-9)
+    again, _ = run()
+    assert np.array_equal(first, again)
+
+
+def test_env_and_in_process_controller_run_a_rhythm_policy_identically(rhythm_policy):
+    from stoch2_analysis.evaluate import run_trial
+
+    actor, _ = read_policy(rhythm_policy)
+    env = Stoch2BoundEnv(**{**EnvConfig(prior="rhythm").__dict__})
+    obs, _ = env.reset(seed=3)
+    sim_config = env._sim.config
+    x = [env._sim.state.base_position.copy()]
+    for _ in range(150):
+        with torch.no_grad():
+            out = actor(torch.as_tensor(obs)).numpy()
+        obs, *_ = env.step(out)
+        x.append(env._sim.state.base_position.copy())
+    env.close()
+    ref = run_trial(sim_config, load_policy(rhythm_policy), 1.5)
+    assert ref.base_position.shape == (151, 3)
+    assert np.abs(np.array(x) - ref.base_position).max() <= 1e-9
+
+
+def test_policy_node_refuses_a_file_whose_layout_it_does_not_know(good, tmp_path):
+    from stoch2_analysis.bringup import child_env
+
+    bad = _edited(good, tmp_path / "node_bad.pt", _set("obs_names", 30, "foo"))
+    cmd = [sys.executable, "-m", "stoch2_policy.policy_node", "--ros-args", "-p",
+           f"controller:={bad}"]
+    proc = subprocess.run(cmd, env=child_env(), capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert "obs_names[30] is 'foo', this stack needs 'quat.x'" in proc.stderr
 
 
 @pytest.mark.parametrize("envs", [1, 2])
