@@ -148,6 +148,21 @@ def test_a_rhythm_layout_this_stack_does_not_know_is_refused(rhythm_policy, tmp_
         read_policy(bad)
 
 
+@pytest.mark.parametrize("change, message", [
+    (lambda blob: blob.pop("metadata"), "metadata missing or not JSON"),
+    (lambda blob: blob.update(metadata="[1, 2]"), "metadata is not an object"),
+    (lambda blob: blob.update(metadata=json.dumps({**json.loads(blob["metadata"]),
+                                                   "hidden": [128, -1]})), "hidden is"),
+    (lambda blob: blob.pop("state_dict"), "weights do not match"),
+])
+def test_broken_metadata_or_weights_are_named(good, tmp_path, change, message):
+    blob = torch.load(good, weights_only=True)
+    change(blob)
+    torch.save(blob, tmp_path / "broken.pt")
+    with pytest.raises(PolicyFileError, match="broken.pt: " + message):
+        read_policy(tmp_path / "broken.pt")
+
+
 def test_unknown_format_is_named(good, tmp_path):
     blob = torch.load(good, weights_only=True)
     torch.save({**blob, "format": "stoch2-policy/9"}, tmp_path / "future.pt")

@@ -146,11 +146,20 @@ def read_policy(path: Path) -> tuple[DeployedActor, dict]:
     if version not in (FORMAT, FORMAT_V1):
         raise PolicyFileError(f"policy file {path}: format {version!r} is not one this stack "
                               f"reads ({FORMAT!r}, {FORMAT_V1!r})")
-    meta = _check(path, json.loads(blob["metadata"]), version)
-    actor = DeployedActor(meta["obs_dim"], meta["action_dim"], meta["hidden"])
     try:
-        actor.load_state_dict(blob["state_dict"])
-    except RuntimeError as exc:
+        meta = json.loads(blob["metadata"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise PolicyFileError(f"policy file {path}: metadata missing or not JSON") from exc
+    if not isinstance(meta, dict):
+        raise PolicyFileError(f"policy file {path}: metadata is not an object")
+    meta = _check(path, meta, version)
+    hidden = meta.get("hidden")
+    if not (isinstance(hidden, list) and all(isinstance(h, int) and h > 0 for h in hidden)):
+        raise PolicyFileError(f"policy file {path}: hidden is {hidden!r}, needs layer sizes")
+    actor = DeployedActor(meta["obs_dim"], meta["action_dim"], hidden)
+    try:
+        actor.load_state_dict(blob.get("state_dict", {}))
+    except (RuntimeError, TypeError, AttributeError) as exc:
         raise PolicyFileError(f"policy file {path}: weights do not match its metadata "
                               f"({str(exc).splitlines()[0][:200]})") from exc
     actor.eval()

@@ -5,7 +5,10 @@
 
 The command carries the stamp of the state it answers; the controller's time is that
 stamp in seconds (config.stamp_seconds, as the simulator keeps its own time), so lockstep
-runs match in-process ones bit for bit.
+runs match in-process ones bit for bit. A rhythm policy's phase is controller state: it
+advances one control period per answered state and restarts when time goes back (the sim
+restarted). A policy file whose layout this stack does not know is refused at start with
+the field it names (exit code 2).
 """
 
 from __future__ import annotations
