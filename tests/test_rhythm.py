@@ -117,6 +117,8 @@ def test_prior_metadata_round_trips_and_bad_fields_are_named():
              ({"generator": {**meta["generator"], "kind": "hopf"}}, "generator.kind is 'hopf'"),
              ({"generator": {**meta["generator"], "phase_lag": 1}}, "generator.phase_lag"),
              ({"gait": {**meta["gait"], "wiggle": 1}}, "gait.wiggle"),
+             ({"residual_scale": None}, "residual_scale is None"),
+             ({"gait": None}, "gait is None"),
              ({"generator": {**meta["generator"], "frequency_min_hz": -1}}, "frequency_min_hz")]
     for change, message in cases:
         with pytest.raises(ValueError, match=message):

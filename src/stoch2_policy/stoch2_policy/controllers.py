@@ -27,7 +27,7 @@ class Controller(Protocol):
     name: str
 
     def reset(self) -> None:
-        """Forget any internal state before an episode."""
+        """Forget any internal state (a rhythm policy's phase) before an episode."""
 
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
         """Physical 5-D action for this control step."""

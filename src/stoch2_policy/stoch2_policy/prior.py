@@ -13,6 +13,7 @@ a Prior and call it once per control step. Output layouts (k = output_dim):
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict
 
 import numpy as np
@@ -110,18 +111,23 @@ class Prior:
         kind = meta.get("prior")
         if kind not in PRIORS:
             raise ValueError(f"prior is {kind!r}, this stack knows {list(PRIORS)}")
-        gait = _build(BoundGait, meta.get("gait"), "gait") if kind != "none" else None
+        if kind == "none":
+            scale, gait = 0.0, None
+        else:
+            scale, gait = meta.get("residual_scale"), _build(BoundGait, meta.get("gait"), "gait")
+            number = isinstance(scale, (int, float)) and not isinstance(scale, bool)
+            if not (number and 0 <= scale < math.inf):
+                raise ValueError(f"residual_scale is {scale!r}, needs a finite number >= 0")
         generator = meta.get("generator")
         if kind != "rhythm":
             if generator is not None:
                 raise ValueError(f"generator is {generator!r} for prior {kind!r}, needs null")
-            return cls(kind, meta.get("residual_scale", 0.0), gait)
+            return cls(kind, scale, gait)
         if not isinstance(generator, dict) or generator.get("kind") != GENERATOR_KIND:
             got = generator.get("kind") if isinstance(generator, dict) else generator
             raise ValueError(f"generator.kind is {got!r}, this stack knows {GENERATOR_KIND!r}")
         fields = {k: v for k, v in generator.items() if k != "kind"}
-        return cls(kind, meta.get("residual_scale", 0.0), gait,
-                   _build(RhythmConfig, fields, "generator"))
+        return cls(kind, scale, gait, _build(RhythmConfig, fields, "generator"))
 
 
 def _build(cls, fields, name: str):
