@@ -134,6 +134,11 @@ def test_env_config_layouts():
     assert (rhythm.obs_dim, rhythm.action_dim) == (37, 7)
     assert rhythm.obs_names[33:] == ("quat.w", "phase.sin", "phase.cos", "cmd.v_des")
     assert rhythm.action_names[5:] == ("rhythm.frequency_hz", "rhythm.stride_scale")
+    env = Stoch2BoundEnv(prior="none")
+    assert env.observation_space.shape == (34,) and env.action_space.shape == (5,)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (34,)
+    env.close()
     with pytest.raises(ValueError, match="prior must be one of"):
         EnvConfig(prior="cpg")
 
