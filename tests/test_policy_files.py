@@ -244,15 +244,12 @@ def test_env_and_in_process_controller_run_a_rhythm_policy_identically(rhythm_po
     assert np.abs(np.array(x) - ref.base_position).max() <= 1e-9
 
 
-def test_policy_node_refuses_a_file_whose_layout_it_does_not_know(good, tmp_path):
-    from stoch2_analysis.bringup import child_env
+def test_policy_node_refuses_a_file_whose_layout_it_does_not_know(good, tmp_path, capsys):
+    from stoch2_policy import policy_node
 
     bad = _edited(good, tmp_path / "node_bad.pt", _set("obs_names", 30, "foo"))
-    cmd = [sys.executable, "-m", "stoch2_policy.policy_node", "--ros-args", "-p",
-           f"controller:={bad}"]
-    proc = subprocess.run(cmd, env=child_env(), capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 2, proc.stderr
-    assert "obs_names[30] is 'foo', this stack needs 'quat.x'" in proc.stderr
+    assert policy_node.main(["--ros-args", "-p", f"controller:={bad}"]) == 2
+    assert "obs_names[30] is 'foo', this stack needs 'quat.x'" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("envs", [1, 2])
