@@ -90,6 +90,21 @@ def test_smoke_training_writes_a_loadable_policy_and_a_curve(tmp_path):
     assert action.shape == (5,) and np.all(np.isfinite(action))
 
 
+def test_smoke_training_with_a_learned_rhythm_exports_its_layout(tmp_path):
+    from stoch2_policy.policy_file import load_policy
+
+    provenance = train(_tiny(tmp_path, prior="rhythm", envs=2), tmp_path)
+    assert provenance["env_steps"] == 256 and provenance["prior"] == "rhythm"
+    controller = load_policy(tmp_path / "policy.pt")
+    assert controller.metadata["obs_dim"] == 36 and controller.metadata["action_dim"] == 7
+    with (tmp_path / "curve.csv").open() as f:
+        import csv
+
+        rows = list(csv.DictReader(f))  # one update of 2 workers x 128 steps, checked
+    assert len(rows) == 1 and all(r["eval_fell"] in ("0", "1") and r["eval_speed_mps"]
+                                  for r in rows)
+
+
 def test_resume_from_another_configuration_names_file_and_setting(tmp_path):
     train(_tiny(tmp_path), tmp_path)
     from stoch2_policy.ppo import PPO, ActorCritic

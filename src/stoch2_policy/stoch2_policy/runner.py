@@ -106,7 +106,7 @@ class Runner:
         self.commit = git_commit()  # the code that trains, taken at the start
         torch.manual_seed(config.seed)
         torch.set_num_threads(1)
-        self.model = ActorCritic(config.env.obs_dim, _action_dim(config),
+        self.model = ActorCritic(config.env.obs_dim, config.env.action_dim,
                                  init_log_std=config.ppo.init_log_std)
         self.progress = {"env_steps": 0, "update": 0, "wall_s": 0.0, "first_target": "",
                          "init_from": "", "best_score": float("inf")}
@@ -270,11 +270,6 @@ def _truncate_curve(path: Path, last_update: int) -> None:
             writer = csv.DictWriter(f, fieldnames=CURVE_FIELDS, extrasaction="ignore")
             writer.writeheader()
             writer.writerows(kept)
-
-
-def _action_dim(config: TrainConfig) -> int:
-    """The env's action size (an EnvConfig property where the env defines one)."""
-    return int(getattr(config.env, "action_dim", 5))
 
 
 def train(config: TrainConfig, out: Path, resume: bool = False) -> dict:

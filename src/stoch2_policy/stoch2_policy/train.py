@@ -37,7 +37,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--steps", type=int, help="total env steps")
     ap.add_argument("--envs", type=int, help="rollout worker processes")
     ap.add_argument("--seed", type=int)
-    ap.add_argument("--prior", help="gait prior: scripted (default) or none")
+    ap.add_argument("--prior", help="gait prior: scripted (default: residual on the scripted "
+                    "bound), rhythm (the policy also sets the bound's frequency and stride), "
+                    "none (the study's: the action itself)")
     ap.add_argument("--steps-per-env", type=int, help="rollout length per worker")
     ap.add_argument("--eval-every", type=int, help="updates between periodic checks")
     ap.add_argument("--sigma", type=float, help="speed reward width [m/s]")
