@@ -73,3 +73,16 @@ def test_a_leg_holding_a_static_target_puts_its_foot_within_5_mm(r, alpha):
     err = np.linalg.norm(sim.feet_in_hip_frames() - K.polar_to_xy(r, alpha), axis=1)
     sim.close()
     assert err.max() < 0.005
+
+
+def test_one_target_ik_matches_the_batched_ik():
+    rng = np.random.default_rng(3)
+    r = rng.uniform(0.10, 0.30, 300)  # inside and outside the workspace box
+    a = rng.uniform(-0.8, 0.8, 300)
+    batched = K.ik_polar(r, a)
+    for i in range(300):
+        hip, knee, clamped = K.ik_polar_one(r[i], a[i])
+        assert abs(hip - batched.hip[i]) < 1e-12 and abs(knee - batched.knee[i]) < 1e-12
+        assert clamped == batched.clamped[i]
+    with pytest.raises(ValueError, match="finite"):
+        K.ik_polar_one(float("nan"), 0.0)

@@ -1,5 +1,6 @@
 """The robot model: joints, limits, masses, and errors for a bad URDF."""
 
+import numpy as np
 import pytest
 
 from stoch2_sim import robot as R
@@ -51,3 +52,13 @@ def test_malformed_urdf_names_the_path(tmp_path):
     bad.write_text("<robot name='x'><link name='a'>")
     with pytest.raises(ValueError, match="bad.urdf"):
         Simulator(SimConfig(urdf=str(bad)))
+
+
+def test_one_quaternion_rpy_matches_the_batched_one():
+    from stoch2_sim.geometry import quat_to_rpy, rpy_of
+
+    q = np.random.default_rng(0).normal(size=(50, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    batched = quat_to_rpy(q)
+    for i in range(50):
+        assert np.allclose(rpy_of(q[i]), batched[i], atol=1e-12)

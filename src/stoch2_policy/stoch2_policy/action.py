@@ -11,7 +11,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from stoch2_policy.kinematics import ik_polar
+from stoch2_policy.kinematics import ik_polar_one
 from stoch2_sim import robot as R
 
 ACTION_DIM = 5
@@ -47,18 +47,16 @@ def joint_targets(physical: np.ndarray, spine_mode: str = "active") -> JointTarg
         raise ValueError(f"action: expected {ACTION_DIM} values, got shape {action.shape}")
     if not np.all(np.isfinite(action)):
         raise ValueError(f"action: values must be finite, got {action.tolist()}")
-    r = np.array([action[0], action[0], action[2], action[2]])
-    alpha = np.array([action[1], action[1], action[3], action[3]])
-    legs = ik_polar(r, alpha)
+    pairs = {"f": ik_polar_one(action[0], action[1]), "b": ik_polar_one(action[2], action[3])}
     q = np.zeros(R.NUM_MOTORS)
-    for k, leg in enumerate(R.LEGS):
-        q[R.HIP_INDEX[leg]] = legs.hip[k]
-        q[R.KNEE_INDEX[leg]] = legs.knee[k]
-    beta = float(np.clip(action[4], -R.SPINE_LIMIT_RAD, R.SPINE_LIMIT_RAD))
+    clamped = np.zeros(len(R.LEGS), dtype=bool)
+    for k, leg in enumerate(R.LEGS):  # the two legs of a pair share the pair's target
+        q[R.HIP_INDEX[leg]], q[R.KNEE_INDEX[leg]], clamped[k] = pairs[leg[0]]
+    beta = min(max(float(action[4]), -R.SPINE_LIMIT_RAD), R.SPINE_LIMIT_RAD)
     if spine_mode == "rigid":
         beta = 0.0
     q[R.SPINE_INDEX[0]], q[R.SPINE_INDEX[1]] = beta, -beta
-    return JointTargets(q, legs.clamped)
+    return JointTargets(q, clamped)
 
 
 def compose(policy_output: np.ndarray, prior_physical: np.ndarray | None,

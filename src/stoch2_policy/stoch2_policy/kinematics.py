@@ -1,4 +1,4 @@
-"""Five-bar leg kinematics (numpy only): polar foot targets <-> hip and knee motor angles.
+"""Five-bar leg kinematics (numpy and math only): polar foot targets <-> hip and knee motor angles.
 
 All functions broadcast over any leading shape (legs, batches). Positions are in the
 leg's sagittal frame at the hip motor H: x forward, y up. Polar targets are (r, alpha)
@@ -7,6 +7,7 @@ with r the distance from H and alpha measured from straight down, positive forwa
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -40,14 +41,31 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def _clip(x, lo: float, hi: float):
-    """np.clip without its dispatch overhead (this runs every control step)."""
-    return np.minimum(np.maximum(x, lo), hi)
+class _Ops(NamedTuple):
+    """The maths the IK needs, for arrays (numpy) or for one target (math)."""
+
+    atan2: object
+    acos: object
+    hypot: object
+    cos: object
+    sin: object
+    minimum: object
+    maximum: object
 
 
-def _inner_angle(a: float, b: np.ndarray, c: float) -> np.ndarray:
+_NP = _Ops(np.arctan2, np.arccos, np.hypot, np.cos, np.sin, np.minimum, np.maximum)
+_MATH = _Ops(math.atan2, math.acos, math.hypot, math.cos, math.sin, min, max)
+"""One set of IK equations serves both: numpy for batches, math for the control loop's two
+pair targets a step (numpy's per-call overhead on 1-element arrays is ~20x the maths)."""
+
+
+def _clip(x, lo: float, hi: float, ops: _Ops = _NP):
+    return ops.minimum(ops.maximum(x, lo), hi)
+
+
+def _inner_angle(a: float, b, c: float, ops: _Ops = _NP):
     """Angle between sides a and b of a triangle whose third side is c (law of cosines)."""
-    return np.arccos(_clip((a * a + b * b - c * c) / (2.0 * a * b), -1.0, 1.0))
+    return ops.acos(_clip((a * a + b * b - c * c) / (2.0 * a * b), -1.0, 1.0, ops))
 
 
 def polar_to_xy(r: np.ndarray, alpha: np.ndarray) -> np.ndarray:
@@ -68,13 +86,13 @@ def clamp_polar(r: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return r_c, a_c, (r_c != r) | (a_c != alpha)
 
 
-def _closure_parts(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
+def _closure_parts(x, y, ops: _Ops = _NP) -> tuple:
     """Hip chain for a foot point (x, y): upper-hip direction, lower-hip joint J and
     closure point C, component by component."""
-    theta_u = np.arctan2(y, x) - _inner_angle(LEG.l1, np.hypot(x, y), LEG.l2)  # knee back
-    jx, jy = LEG.l1 * np.cos(theta_u), LEG.l1 * np.sin(theta_u)
-    theta_c = np.arctan2(y - jy, x - jx) - LEG.alpha1
-    return theta_u, jx, jy, jx + LEG.l2a * np.cos(theta_c), jy + LEG.l2a * np.sin(theta_c)
+    theta_u = ops.atan2(y, x) - _inner_angle(LEG.l1, ops.hypot(x, y), LEG.l2, ops)  # knee back
+    jx, jy = LEG.l1 * ops.cos(theta_u), LEG.l1 * ops.sin(theta_u)
+    theta_c = ops.atan2(y - jy, x - jx) - LEG.alpha1
+    return theta_u, jx, jy, jx + LEG.l2a * ops.cos(theta_c), jy + LEG.l2a * ops.sin(theta_c)
 
 
 def closure_point(foot_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -84,10 +102,13 @@ def closure_point(foot_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return theta_u, np.stack([jx, jy], axis=-1), np.stack([cx, cy], axis=-1)
 
 
-def _ik_parts(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    theta_u, _, _, cx, cy = _closure_parts(x, y)
-    kx, ky = cx - LEG.knee_position[0], cy - LEG.knee_position[1]
-    theta_k = np.arctan2(ky, kx) + _inner_angle(LEG.l4, np.hypot(kx, ky), LEG.l3)
+_KNEE_X, _KNEE_Y = (float(v) for v in LEG.knee_position)
+
+
+def _ik_parts(x, y, ops: _Ops = _NP) -> tuple:
+    theta_u, _, _, cx, cy = _closure_parts(x, y, ops)
+    kx, ky = cx - _KNEE_X, cy - _KNEE_Y
+    theta_k = ops.atan2(ky, kx) + _inner_angle(LEG.l4, ops.hypot(kx, ky), LEG.l3, ops)
     return _wrap(theta_u - LEG.hip_zero), _wrap(theta_k - LEG.knee_zero)
 
 
@@ -104,6 +125,19 @@ def ik_polar(r: np.ndarray, alpha: np.ndarray) -> LegAngles:
     hip_c = _clip(hip, -HIP_LIMIT_RAD, HIP_LIMIT_RAD)
     knee_c = _clip(knee, -KNEE_LIMIT_RAD, KNEE_LIMIT_RAD)
     return LegAngles(hip_c, knee_c, clamped | (hip_c != hip) | (knee_c != knee))
+
+
+def ik_polar_one(r: float, alpha: float) -> tuple[float, float, bool]:
+    """ik_polar for one foot target, in Python floats: (hip, knee, clamped)."""
+    r, alpha = float(r), float(alpha)
+    if not (math.isfinite(r) and math.isfinite(alpha)):
+        raise ValueError("foot target (r, alpha) must be finite")
+    r_c = min(max(r, FOOT_R_RANGE_M[0]), FOOT_R_RANGE_M[1])
+    a_c = min(max(alpha, FOOT_ALPHA_RANGE_RAD[0]), FOOT_ALPHA_RANGE_RAD[1])
+    hip, knee = _ik_parts(r_c * math.sin(a_c), -r_c * math.cos(a_c), _MATH)
+    hip_c = min(max(hip, -HIP_LIMIT_RAD), HIP_LIMIT_RAD)
+    knee_c = min(max(knee, -KNEE_LIMIT_RAD), KNEE_LIMIT_RAD)
+    return hip_c, knee_c, r_c != r or a_c != alpha or hip_c != hip or knee_c != knee
 
 
 def fk_links(hip: np.ndarray, knee: np.ndarray) -> dict[str, np.ndarray]:

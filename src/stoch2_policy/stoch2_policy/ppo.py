@@ -111,7 +111,7 @@ class PPO:
     def __init__(self, model: ActorCritic, config: PPOConfig):
         self.model = model
         self.config = config
-        self.optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+        self.optimizer = torch.optim.Adam(model.parameters(), lr=config.lr, fused=True)
 
     @torch.no_grad()
     def log_prob(self, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:

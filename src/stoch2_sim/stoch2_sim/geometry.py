@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -28,14 +30,24 @@ def circle_intersection(c0: np.ndarray, r0: float, c1: np.ndarray, r1: float) ->
     return c0 + along[..., None] * ex + across[..., None] * ey
 
 
+def _rpy(x, y, z, w, atan2, asin, minimum, maximum) -> tuple:
+    roll = atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = asin(minimum(maximum(2.0 * (w * y - z * x), -1.0), 1.0))
+    yaw = atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return roll, pitch, yaw
+
+
 def quat_to_rpy(quat_xyzw: np.ndarray) -> np.ndarray:
     """Quaternion(s) (x, y, z, w) -> roll, pitch, yaw [rad]; shape (..., 3)."""
     q = np.asarray(quat_xyzw, dtype=float)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = np.arcsin(np.minimum(np.maximum(2.0 * (w * y - z * x), -1.0), 1.0))
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.stack([roll, pitch, yaw], axis=-1)
+    return np.stack(_rpy(q[..., 0], q[..., 1], q[..., 2], q[..., 3], np.arctan2, np.arcsin,
+                         np.minimum, np.maximum), axis=-1)
+
+
+def rpy_of(quat_xyzw) -> tuple[float, float, float]:
+    """quat_to_rpy of one quaternion, in Python floats (the control loop's fall check)."""
+    x, y, z, w = (float(v) for v in quat_xyzw)
+    return _rpy(x, y, z, w, math.atan2, math.asin, min, max)
 
 
 def quat_to_matrix(quat_xyzw: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stoch2_sim.geometry import circle_intersection, quat_to_rpy, unit
+from stoch2_sim.geometry import circle_intersection, rpy_of, unit
 
 LEGS = ("fl", "fr", "bl", "br")
 """Leg order everywhere: front left, front right, back left, back right."""
@@ -149,6 +149,6 @@ FALL_HEIGHT_M = 0.12
 
 def is_fallen(orientation_xyzw, base_height_m: float) -> bool:
     """True when the body has tipped over or collapsed."""
-    roll, pitch, _ = quat_to_rpy(orientation_xyzw)
+    roll, pitch, _ = rpy_of(orientation_xyzw)
     return bool(abs(roll) > FALL_ROLL_RAD or abs(pitch) > FALL_PITCH_RAD
                 or base_height_m < FALL_HEIGHT_M)
