@@ -4,7 +4,7 @@
 out: runs/sweeps/rhythm_and_scratch
 settings:
   v_des: 2.0
-  steps: 800000
+  steps: 1200000
   envs: 1
 grid:
   prior: [rhythm, none]
