@@ -69,6 +69,12 @@ def plot_curve(csv_path: Path, png_path: Path) -> None:
     plt.close(fig)
 
 
+def _smooth(values: list[float], window: int = 20) -> np.ndarray:
+    """Trailing rolling mean over `window` rows (fewer at the start)."""
+    v = np.asarray(values, dtype=float)
+    return np.array([v[max(0, i - window + 1):i + 1].mean() for i in range(len(v))])
+
+
 def late_mean(rows: list[dict], key: str, last_steps: int) -> float:
     """Mean of `key` over the rows of the last `last_steps` env steps (finite values)."""
     end = float(rows[-1]["env_steps"])
@@ -87,23 +93,24 @@ def compare_groups(groups: dict[str, list[Path]], png: Path, last_steps: int = 5
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     summary: dict[str, list[dict]] = {}
+    panels = (("speed_mps", "training forward speed [m/s]"),
+              ("reward_velocity", "speed reward per step (of 1)"))
     for (label, folders), color in zip(groups.items(), ("C0", "C3", "C2", "C1"), strict=False):
         for k, folder in enumerate(folders):
             rows = read_curve(folder / "curve.csv")
             steps = np.array([float(r["env_steps"]) for r in rows]) / 1e6
-            name = label if k == 0 else None
-            axes[0].plot(steps, [float(r["speed_mps"]) for r in rows], color=color, lw=1,
-                         alpha=0.8, label=name)
-            axes[1].plot(steps, [float(r["episode_return"]) for r in rows], color=color, lw=1,
-                         alpha=0.8, label=name)
+            for ax, (key, _) in zip(axes, panels, strict=True):
+                ax.plot(steps, _smooth([float(r[key]) for r in rows]), color=color, lw=1.2,
+                        alpha=0.85, label=label if k == 0 else None)
             summary.setdefault(label, []).append(
                 {"run": str(folder), "speed_mps": late_mean(rows, "speed_mps", last_steps),
+                 "reward_velocity": late_mean(rows, "reward_velocity", last_steps),
                  "episode_return": late_mean(rows, "episode_return", last_steps),
                  "env_steps": int(rows[-1]["env_steps"]), "wall_s": float(rows[-1]["wall_s"])})
-    axes[0].set_ylabel("training forward speed [m/s]")
-    axes[1].set_ylabel("episode return (finished episodes)")
+    for ax, (_, ylabel) in zip(axes, panels, strict=True):
+        ax.set_ylabel(ylabel)
     for ax in axes:
-        ax.set_xlabel("environment steps [millions]")
+        ax.set_xlabel("environment steps [millions] (rolling mean over 20 updates)")
         ax.grid(alpha=0.3)
         ax.legend()
     fig.tight_layout()
@@ -127,10 +134,10 @@ def main(argv: list[str] | None = None) -> int:
     summary = compare_groups(groups, a.out, a.last_steps)
     for label, runs in summary.items():
         speeds = [r["speed_mps"] for r in runs]
-        returns = [r["episode_return"] for r in runs]
-        print(f"{label}: speed {np.mean(speeds):.3f} ± {np.std(speeds):.3f} m/s, return "
-              f"{np.mean(returns):.1f} ± {np.std(returns):.1f} (last {a.last_steps} steps; "
-              f"{len(runs)} runs)")
+        rewards = [r["reward_velocity"] for r in runs]
+        print(f"{label}: speed {np.mean(speeds):.3f} ± {np.std(speeds):.3f} m/s, speed reward "
+              f"{np.mean(rewards):.3f} ± {np.std(rewards):.3f} per step (last {a.last_steps} "
+              f"steps; {len(runs)} runs)")
     a.out.with_suffix(".json").write_text(json.dumps(summary, indent=2) + "\n")
     return 0
 
