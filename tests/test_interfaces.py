@@ -169,3 +169,25 @@ def test_contract_names_types_and_message_classes():
         assert cls.__name__ == topic.msg_type.split("/")[-1]
         assert topic.qos.reliability == "reliable" and topic.qos.history == "keep_last"
     assert I.state_rate_hz() == 100.0
+
+
+def test_wall_grid_runs_each_slot_once_and_counts_the_slots_a_stall_covers():
+    grid = I.WallGrid(t0_s=100.0, period_s=0.01)
+    assert grid.take(100.005) is None  # slot 1 is due at 100.01
+    assert grid.take(100.0101) == (1, 0)
+    assert grid.take(100.0150) is None  # slot 1 already ran
+    assert grid.take(100.0200) == (2, 0)  # exactly on time (float: 0.02/0.01 = 1.9999...)
+    # a stall from 100.021 to 100.257: slots 3 .. 25 are due; 25 runs, 3 .. 24 (22) missed
+    assert grid.take(100.257) == (25, 22)
+    assert grid.time_of(grid.next_slot) == pytest.approx(100.26)
+
+
+def test_loop_stats_count_late_and_missed_slots_against_the_grid():
+    stats = I.LoopStats(period_s=0.01)
+    for k in range(1, 8):  # 7 steps: 6 on time (late 1 ms), one 6 ms late
+        stats.stepped(100.0 + 0.01 * k, late_s=0.006 if k == 4 else 0.001)
+    stats.stepped(100.2, late_s=0.002, missed=12, work_s=0.015)  # after a stall, an overrun
+    summary = stats.summary()
+    # 8 run + 12 missed = 20 slots; on time: 7 of them (k = 4 and the 12 missed are not)
+    assert summary["on_time_fraction"] == pytest.approx(7 / 20)
+    assert (summary["missed_slots"], summary["late_steps"], summary["overruns"]) == (12, 1, 1)

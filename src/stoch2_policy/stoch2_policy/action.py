@@ -13,6 +13,7 @@ import numpy as np
 
 from stoch2_policy.kinematics import ik_polar
 from stoch2_sim import robot as R
+from stoch2_sim.config import check_spine_mode
 
 ACTION_DIM = 5
 ACTION_NAMES = ("r_front_m", "alpha_front_rad", "r_back_m", "alpha_back_rad", "beta_rad")
@@ -42,6 +43,7 @@ def to_normalised(physical: np.ndarray) -> np.ndarray:
 
 def joint_targets(physical: np.ndarray, spine_mode: str = "active") -> JointTargets:
     """Physical 5-D action -> 10 joint position targets through the five-bar IK."""
+    check_spine_mode(spine_mode)
     action = np.asarray(physical, dtype=float)
     if action.shape != (ACTION_DIM,):
         raise ValueError(f"action: expected {ACTION_DIM} values, got shape {action.shape}")

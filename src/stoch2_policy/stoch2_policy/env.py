@@ -42,6 +42,7 @@ class EnvConfig:
     v_des_min: float = 0.4  # [m/s] range the command is drawn from
     v_des_max: float = 2.6  # [m/s]
     command_hold_steps: int = 250  # control steps between command draws
+    spine_torque_limit_nm: float = 7.0  # [N m] spine motors' torque limit (SimConfig's)
 
     @property
     def obs_dim(self) -> int:
@@ -83,7 +84,8 @@ class Stoch2BoundEnv(gym.Env):
 
     def _sim_config(self, seed: int) -> SimConfig:
         cfg = SimConfig(spine_mode=self.config.spine, seed=seed,
-                        start_noise_rad=self.config.start_noise_rad)
+                        start_noise_rad=self.config.start_noise_rad,
+                        spine_torque_limit_nm=self.config.spine_torque_limit_nm)
         if self.config.randomize:
             rng = np.random.default_rng(seed)
             cfg = SimConfig(**{**asdict(cfg), "friction": float(rng.uniform(0.55, 0.8)),

@@ -10,6 +10,14 @@ import numpy as np
 from stoch2_sim import robot as R
 
 SpineMode = Literal["active", "rigid"]
+SPINE_MODES = ("active", "rigid")
+
+
+def check_spine_mode(value: str, name: str = "spine_mode") -> str:
+    """Return `value` if it is a known spine mode, else raise ValueError naming `name`."""
+    if value not in SPINE_MODES:
+        raise ValueError(f"{name} must be one of {list(SPINE_MODES)}, got {value!r}")
+    return value
 
 
 @dataclass(frozen=True)
@@ -24,15 +32,27 @@ class SimConfig:
     kd: float = 0.3  # [N m s/rad] leg motor PD damping
     spine_kp: float = 100.0  # [N m/rad] spine motor PD stiffness
     spine_kd: float = 0.3  # [N m s/rad] spine motor PD damping
-    torque_limit_nm: float = R.TORQUE_LIMIT_NM  # [N m] per motor
+    torque_limit_nm: float = R.TORQUE_LIMIT_NM  # [N m] per leg motor
+    spine_torque_limit_nm: float = R.TORQUE_LIMIT_NM  # [N m] per spine motor (active spine)
     friction: float = 0.6  # foot-ground friction coefficient
+    plane_friction: float = 1.0  # ground-plane friction coefficient (PyBullet combines both)
     spine_mode: SpineMode = "active"  # "rigid" locks both spine joints at 0
+    rigid_spine_hold_nm: float = 200.0  # [N m] strength of the rigid spine's lock
     seed: int = 0  # seeds the start-pose noise and any randomisation
     start_height_m: float = 0.27  # [m] spine-link height at reset
     start_noise_rad: float = 0.0  # [rad] uniform noise on the start pitch (0: exact)
     closure_max_force_n: float = 200.0  # [N] loop-closure constraint strength
     gui: bool = False  # open PyBullet's window (only when no client is injected)
     urdf: str = ""  # URDF path; empty: the installed / source-tree urdf/stoch2.urdf
+
+    def __post_init__(self):
+        check_spine_mode(self.spine_mode)
+        if self.physics_dt_s <= 0 or self.control_dt_s <= 0:
+            raise ValueError(f"physics_dt_s and control_dt_s must be > 0, got "
+                             f"{self.physics_dt_s} and {self.control_dt_s}")
+        if abs(self.substeps * self.physics_dt_s - self.control_dt_s) > 1e-9:
+            raise ValueError(f"control_dt_s {self.control_dt_s} must be a whole multiple of "
+                             f"physics_dt_s {self.physics_dt_s}")
 
     @property
     def substeps(self) -> int:

@@ -298,8 +298,43 @@ def to_parameters(config: SimConfig, settings: SimNodeSettings = SimNodeSettings
             for k, v in out.items()}
 
 
+@dataclass
+class WallGrid:
+    """The wall-time grid of a realtime driver: slot k is due at t0_s + k * period_s.
+
+    Slot 0 is the state at t = 0. `next_slot` is the first slot not yet run; after a
+    stall, the slots between it and the current one are the missed ones.
+    """
+
+    t0_s: float  # [s] wall time of slot 0
+    period_s: float  # [s] control period
+    next_slot: int = 1
+
+    def slot(self, now_s: float) -> int:
+        """The slot whose time has come at `now_s` (the latest one due)."""
+        return math.floor((now_s - self.t0_s) / self.period_s + 1e-9)
+
+    def time_of(self, slot: int) -> float:
+        """Wall time [s] at which `slot` is due."""
+        return self.t0_s + slot * self.period_s
+
+    def take(self, now_s: float) -> tuple[int, int] | None:
+        """(slot to run now, slots missed before it), or None when none is due yet."""
+        slot = self.slot(now_s)
+        if slot < self.next_slot:
+            return None
+        missed = slot - self.next_slot
+        self.next_slot = slot + 1
+        return slot, missed
+
+
 class LoopStats:
-    """Timing of a driver loop: command latency per state, and realtime punctuality."""
+    """Timing of a driver loop: command latency per state, realtime punctuality on the grid.
+
+    A realtime step is on time when it starts within half a period of its slot; a missed
+    slot (stepped unpublished to catch up after a stall) counts as late; an overrun is a
+    step whose work took longer than a period.
+    """
 
     def __init__(self, period_s: float, keep: int = 1000):
         self.period_s = period_s
@@ -307,6 +342,9 @@ class LoopStats:
         self._keep = keep
         self.latencies_s: list[float] = []
         self.step_times_s: list[float] = []
+        self.late_s: list[float] = []  # realtime: start of each published step after its slot
+        self.missed_slots = 0
+        self.overruns = 0
 
     def published(self, stamp_ns: int, wall_s: float) -> None:
         """A state went out at wall time `wall_s`."""
@@ -320,26 +358,37 @@ class LoopStats:
         if sent is not None:
             self.latencies_s.append(wall_s - sent)
 
-    def stepped(self, wall_s: float) -> None:
-        """A control step ran at `wall_s`."""
+    def stepped(self, wall_s: float, late_s: float | None = None, missed: int = 0,
+                work_s: float = 0.0) -> None:
+        """A control step started at `wall_s` (realtime: `late_s` after its slot, after
+        `missed` unpublished catch-up steps) and its work took `work_s`."""
         self.step_times_s.append(wall_s)
+        if late_s is not None:
+            self.late_s.append(late_s)
+        self.missed_slots += missed
+        self.overruns += int(work_s > self.period_s)
 
     def on_time_fraction(self) -> float:
-        """Steps within half a period of their slot on the grid from the first step."""
-        t = np.asarray(self.step_times_s)
-        if len(t) < 2:
+        """Realtime slots run within half a period of their time, over all slots so far."""
+        slots = len(self.late_s) + self.missed_slots
+        if not slots:
             return math.nan
-        slots = t[0] + self.period_s * np.arange(len(t))
-        return float(np.mean(np.abs(t - slots) < 0.5 * self.period_s))
+        on_time = int(np.count_nonzero(np.asarray(self.late_s) < 0.5 * self.period_s))
+        return on_time / slots
 
     def summary(self) -> dict:
         """Figures for the stats file."""
         lat = np.asarray(self.latencies_s) * 1e3
         t = self.step_times_s
+        late = np.asarray(self.late_s) * 1e3
         return {
             "steps": len(t),
             "steps_per_s": (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 else math.nan,
             "on_time_fraction": self.on_time_fraction(),
+            "missed_slots": self.missed_slots,
+            "late_steps": int(np.count_nonzero(late >= 500.0 * self.period_s)),
+            "overruns": self.overruns,
+            "late_ms_p99": float(np.percentile(late, 99)) if len(late) else math.nan,
             "latency_ms_p50": float(np.percentile(lat, 50)) if len(lat) else math.nan,
             "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,
             "commands_timed": len(lat),

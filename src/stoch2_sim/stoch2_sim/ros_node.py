@@ -31,8 +31,10 @@ def stamp_msg(stamp_ns: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
-def spin_until_signal(node: Node, done=lambda: False) -> int | None:
+def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int | None:
     """Spin until SIGINT/SIGTERM or done(); returns the signal number, if any.
+
+    tick() runs between callbacks and returns how long [s] the next wait may last.
 
     Call after rclpy.init(signal_handler_options=SignalHandlerOptions.NO), so that a
     signal never lands inside a callback and the node can finish cleanly.
@@ -44,7 +46,7 @@ def spin_until_signal(node: Node, done=lambda: False) -> int | None:
     executor.add_node(node)
     try:
         while not caught and not done() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.05)
+            executor.spin_once(timeout_sec=tick())
     finally:
         executor.remove_node(node)
         executor.shutdown()

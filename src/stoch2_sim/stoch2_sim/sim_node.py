@@ -3,10 +3,13 @@
     ros2 run stoch2_sim sim_node --ros-args --params-file config/demo.yaml
 
 lockstep: publish the state at t, wait for the /joint_commands answering t (same stamp),
-step one control period, repeat (deterministic). realtime: a wall-clock timer at the
-control rate applies the newest good command. Bad commands are rejected or clamped by
-interfaces.CommandChecker, counted and logged rate-limited; a silent policy trips the
-watchdog. Publishes /clock (sim time); exits after duration_s of sim time when set.
+step one control period, repeat (deterministic). realtime: step k runs at t0 + k dt of
+the wall clock with the newest good command; after a stall the missed slots are stepped
+unpublished with the last targets (the world and the motors' PD loops do not stop) and
+counted, so sim time keeps wall time (interfaces.WallGrid, docs/interfaces.md). Bad
+commands are rejected or clamped by interfaces.CommandChecker, counted and logged
+rate-limited; a silent policy trips the watchdog. Publishes /clock (sim time); exits
+after duration_s of sim time when set.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from __future__ import annotations
 import json
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -98,6 +102,7 @@ class SimNode(Node):
         self.started = False
         self.done = False
         self._ready_since: float | None = None
+        self.grid: I.WallGrid | None = None
         self.steps = 0
         self.t_start = time.perf_counter()
         period = self.config.control_dt_s if s.mode == "realtime" else 0.01
@@ -120,7 +125,10 @@ class SimNode(Node):
         self.stats.published(self.stamp_ns, time.perf_counter())
 
     def _step(self, position: np.ndarray, velocity: np.ndarray | None) -> None:
-        self.stats.stepped(time.perf_counter())
+        self.stats.stepped(self._now_s())
+        self._advance(position, velocity)
+
+    def _advance(self, position: np.ndarray, velocity: np.ndarray | None) -> None:
         state = self.sim.step(position, velocity)
         self.steps += 1
         self._publish(state)
@@ -151,8 +159,48 @@ class SimNode(Node):
         self.started = True
         self.t_start = time.perf_counter()
         self.watchdog.feed(now)
+        if self.settings.mode == "realtime":
+            self.timer.cancel()  # from here on tick() keeps the wall-time grid
+            self.grid = I.WallGrid(now, self.config.control_dt_s)
         self._publish(self.sim.state)
         self.get_logger().info("peers ready: publishing from t = 0")
+
+    # --- realtime: the wall-time grid -------------------------------------------------
+    def tick(self) -> float:
+        """Run the realtime slot that is due, if any; seconds until the next one."""
+        if self.grid is None or self.done:
+            return 0.05
+        now = self._now_s()
+        due = self.grid.take(now)
+        if due is not None:
+            self._realtime_step(*due, now)
+        return max(0.0, self.grid.time_of(self.grid.next_slot) - self._now_s())
+
+    def _realtime_step(self, slot: int, missed: int, now: float) -> None:
+        """Catch up `missed` slots unpublished, then step and publish `slot`."""
+        self._poll_watchdog(now)
+        for _ in range(missed):
+            position, velocity = self._targets()
+            self.sim.step(position, velocity)
+            self.steps += 1
+        if missed:
+            self.get_logger().warning(f"{missed} slots missed (stall of "
+                                      f"{missed * self.config.control_dt_s:.3f} s); caught up",
+                                      throttle_duration_sec=self.settings.log_throttle_s)
+        self._advance(*self._targets())
+        self.stats.stepped(now, now - self.grid.time_of(slot), missed, self._now_s() - now)
+
+    def _targets(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """Position and velocity targets of this step: the command's, or the watchdog's."""
+        if self.watchdog.tripped:
+            return self.watchdog.targets(self.targets, self.sim.state.position), None
+        return self.targets, self.velocity
+
+    def _poll_watchdog(self, now: float) -> None:
+        if self.watchdog.poll(now):
+            self.get_logger().warning(
+                f"watchdog tripped: no good command for {self.watchdog.config.timeout_s} s, "
+                f"{self.watchdog.config.action} (trip {self.watchdog.trips})")
 
     # --- callbacks --------------------------------------------------------------------
     def _on_timer(self) -> None:
@@ -161,14 +209,9 @@ class SimNode(Node):
         if not self.started:
             self._try_start()
             return
-        if self.watchdog.poll(self._now_s()):
-            self.get_logger().warning(
-                f"watchdog tripped: no good command for {self.watchdog.config.timeout_s} s, "
-                f"{self.watchdog.config.action} (trip {self.watchdog.trips})")
-        if self.watchdog.tripped:
-            self._step(self.watchdog.targets(self.targets, self.sim.state.position), None)
-        elif self.settings.mode == "realtime":
-            self._step(self.targets, self.velocity)
+        self._poll_watchdog(self._now_s())
+        if self.watchdog.tripped:  # lockstep without commands: step on the wall clock
+            self._step(*self._targets())
 
     def _on_command(self, msg: JointState) -> None:
         if not self.started or self.done:
@@ -205,7 +248,10 @@ class SimNode(Node):
             return
         figures = {**self.stats.summary(), "mode": self.settings.mode,
                    "published": self.published, "commands": dict(self.checker.counts),
-                   "watchdog_trips": self.watchdog.trips}
+                   "watchdog_trips": self.watchdog.trips, "sim_time_s": self.sim.state.time_s,
+                   "sim_config": asdict(self.config)}
+        if self.grid is not None and self.stats.step_times_s:
+            figures["wall_s"] = self.stats.step_times_s[-1] - self.grid.t0_s
         Path(self.settings.stats_file).write_text(json.dumps(figures, indent=2) + "\n")
 
     def drain(self, timeout_s: float = 2.0) -> None:
@@ -221,7 +267,7 @@ class SimNode(Node):
 
 
 def _spin(node: SimNode) -> None:
-    if spin_until_signal(node, lambda: node.done) is None:
+    if spin_until_signal(node, lambda: node.done, node.tick) is None:
         node.drain()
 
 

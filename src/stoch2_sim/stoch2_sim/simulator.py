@@ -91,11 +91,13 @@ class Simulator:
             for leg in R.LEGS}
         for link in self.foot_ids:
             p.changeDynamics(self.body, link, lateralFriction=self.config.friction)
-        p.changeDynamics(self.plane, -1, lateralFriction=1.0)
+        p.changeDynamics(self.plane, -1, lateralFriction=self.config.plane_friction)
         cfg = self.config
         gains = np.where([n in R.SPINE_JOINTS for n in R.MOTOR_JOINTS], 1.0, 0.0)
         self._kp = (cfg.spine_kp * gains + cfg.kp * (1 - gains))[self._pd_slots]
         self._kd = (cfg.spine_kd * gains + cfg.kd * (1 - gains))[self._pd_slots]
+        limit = cfg.spine_torque_limit_nm * gains + cfg.torque_limit_nm * (1 - gains)
+        self._limit = limit[self._pd_slots]
 
     def _add_closures(self) -> None:
         p = self.p
@@ -128,7 +130,8 @@ class Simulator:
                                     forces=[0.0] * len(all_ids))
         if self.config.spine_mode == "rigid":
             p.setJointMotorControlArray(self.body, self._spine_ids, p.POSITION_CONTROL,
-                                        targetPositions=[0.0, 0.0], forces=[200.0, 200.0])
+                                        targetPositions=[0.0, 0.0],
+                                        forces=[self.config.rigid_spine_hold_nm] * 2)
         self.steps = 0
         self.time_s = 0.0
         self._effort = np.zeros(R.NUM_MOTORS)
@@ -150,7 +153,7 @@ class Simulator:
         dq_t = dq_target[self._pd_slots]
         p, body, ids, torque_ctrl = self.p, self.body, self._pd_ids, self.p.TORQUE_CONTROL
         kp, kd = self._kp, self._kd
-        limit, dt = self.config.torque_limit_nm, self.config.physics_dt_s
+        limit, dt = self._limit, self.config.physics_dt_s
         energy = work = 0.0
         tau = np.zeros(len(ids))
         for _ in range(self.config.substeps):
