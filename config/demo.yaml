@@ -1,42 +1,24 @@
 # The three nodes of `python -m stoch2_analysis.bringup` (ros__parameters per node name).
-# sim_node: every SimConfig field plus the node's own settings (interfaces.SimNodeSettings).
+# This file names only what it overrides: every other setting keeps its one default in
+# the code (sim_node: stoch2_sim.config.SimConfig for the physics and
+# stoch2_sim.interfaces.SimNodeSettings for the node; `ros2 param describe` lists them).
+# `make demo`, the study and the bench read it and apply their own evaluation settings
+# (spine_mode, seed, start_noise_rad, duration_s) on top; an edit of any other sim_node
+# key here (e.g. `friction: 0.8`) changes their runs and shows in the bag's
+# stoch2_params.yaml.
 sim_node:
   ros__parameters:
-    mode: lockstep            # lockstep (deterministic) or realtime (wall-clock timer)
+    mode: lockstep            # lockstep (deterministic) or realtime (wall-time grid)
     duration_s: 10.0          # [s] sim time, bringup's --duration overrides it
-    physics_dt_s: 0.002       # [s]
-    control_dt_s: 0.01        # [s] 100 Hz state and command rate
-    solver_iterations: 40
-    erp: 0.8
-    kp: 40.0                  # [N m/rad]
-    kd: 0.3                   # [N m s/rad]
-    spine_kp: 100.0           # [N m/rad]
-    spine_kd: 0.3             # [N m s/rad]
-    torque_limit_nm: 7.0      # [N m]
-    friction: 0.6
-    spine_mode: active        # active or rigid (policy_node.spine_mode must match)
-    seed: 0
-    start_height_m: 0.27      # [m]
     start_noise_rad: 0.01     # [rad] as EvalConfig's trials
-    closure_max_force_n: 200.0  # [N]
-    gui: false
-    urdf: ""
     watchdog_timeout_s: 2.0   # [s] wall without a good command before the watchdog acts
-    watchdog_action: hold     # hold (last good targets) or damp
-    max_command_age_s: 0.05   # [s] realtime only
     wait_subscribers: 2       # policy + recorder on /joint_states before t = 0
     wait_all_topics: true     # and the recorder on every state topic
-    settle_s: 0.3             # [s] wall
-    log_throttle_s: 1.0       # [s]
-    stats_file: ""            # JSON with loop timing and counts at exit (empty: none)
 policy_node:
-  ros__parameters:
-    controller: scripted      # scripted, spine, rigid, spine_cmd, rigid_cmd or a policy file
-    spine_mode: active
-    v_des: 2.0                # [m/s] command of a speed-conditioned policy; settable live
-    stats_file: ""
+  # controller (default scripted), spine_mode (default active; must match sim_node's and
+  # the policy file's), v_des: stoch2_policy.policy_node.DEFAULTS
+  ros__parameters: {}
 recorder_node:
-  ros__parameters:
-    topics: ["/joint_states", "/imu/data", "/joint_commands", "/odom", "/clock"]
-    flush_period_s: 1.0       # [s]
-    compression: zstd
+  # topics (default: every contract topic), flush_period_s, compression:
+  # stoch2_analysis.recorder_node.DEFAULTS
+  ros__parameters: {}

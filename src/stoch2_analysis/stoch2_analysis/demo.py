@@ -31,12 +31,17 @@ DEFAULT_CONTROLLER = "spine"
 
 
 def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict:
-    """The bring-up's ros__parameters: the template with the evaluation's settings."""
+    """The bring-up's ros__parameters, complete: SimConfig's and SimNodeSettings' defaults,
+    then what the template names, then the evaluation's own settings (spine, seed, start
+    noise, duration), so an edit of the template's physics shows in the run."""
     params = yaml.safe_load(template.read_text())
+    for node in ("sim_node", "policy_node", "recorder_node"):
+        params.setdefault(node, {}).setdefault("ros__parameters", {})
     sim = params["sim_node"]["ros__parameters"]
-    settings = I.from_parameters(sim)[1]
-    sim.update(I.to_parameters(config.sim_config(0), settings))
-    sim["duration_s"] = float(seconds)
+    trial = config.sim_config(0)
+    sim.update(spine_mode=trial.spine_mode, seed=trial.seed,
+               start_noise_rad=trial.start_noise_rad, duration_s=float(seconds))
+    params["sim_node"]["ros__parameters"] = I.to_parameters(*I.from_parameters(sim))
     params["policy_node"]["ros__parameters"].update(controller=config.controller,
                                                     spine_mode=config.spine,
                                                     v_des=float(config.v_des))

@@ -15,22 +15,43 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rcl_interfaces.msg import ParameterType, SetParametersResult
 from rclpy.node import Node
+from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import Imu, JointState
 
-from stoch2_policy.controllers import command, make_controller
+from stoch2_policy.controllers import RELEASED_POLICIES, command, make_controller
 from stoch2_policy.observation import assemble
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
-from stoch2_sim.config import stamp_seconds
-from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
+from stoch2_sim.config import SPINE_MODES, check_spine_mode, stamp_seconds
+from stoch2_sim.ros_node import (
+    log_final,
+    qos_profile,
+    read_parameters,
+    run_node,
+    spin_until_signal,
+)
 
 DEFAULTS = {
     "controller": "scripted",  # 'scripted', a released policy name or a policy file
-    "spine_mode": "active",  # must match the sim's spine_mode
+    "spine_mode": "active",  # must match the sim's spine_mode and the policy file's spine
     "v_des": 2.0,  # [m/s] command of a speed-conditioned policy (others ignore it)
     "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
+    "driver_node": "sim_node",  # node whose spine_mode is checked at start ('': no check)
+    "driver_wait_s": 10.0,  # [s] wall wait for the driver's parameters (then a warning)
+}
+SPECS = {
+    "controller": I.ParamSpec("'scripted', a released policy name "
+                              f"({', '.join(RELEASED_POLICIES)}) or a policy file"),
+    "spine_mode": I.ParamSpec(f"one of {list(SPINE_MODES)}; must match the driver's "
+                              "spine_mode and the policy file's spine"),
+    "v_des": I.ParamSpec("[m/s] command of a speed-conditioned policy; settable live",
+                         -10.0, 10.0, dynamic=True),
+    "stats_file": I.ParamSpec("write the count of commands sent here as JSON at exit"),
+    "driver_node": I.ParamSpec("node whose spine_mode is checked at start ('': no check)"),
+    "driver_wait_s": I.ParamSpec("[s] wall wait for the driver's parameters", 0.0, 600.0),
 }
 
 
@@ -51,9 +72,11 @@ class PolicyNode(Node):
 
     def __init__(self):
         super().__init__("policy_node")
-        params = read_parameters(self, DEFAULTS)
+        params = read_parameters(self, DEFAULTS, SPECS)
+        self.spine_mode = check_spine_mode(params["spine_mode"])
         self.controller = make_controller(params["controller"], params["v_des"])
-        self.spine_mode = params["spine_mode"]
+        check_policy_spine(self.spine_mode, self.controller)
+        self.driver = (params["driver_node"], params["driver_wait_s"])
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.stats_file = params["stats_file"]
         self.pub = self.create_publisher(JointState, I.JOINT_COMMANDS.name,
@@ -61,8 +84,7 @@ class PolicyNode(Node):
         self.create_subscription(JointState, I.JOINT_STATES.name, self._on_joints,
                                  qos_profile(I.JOINT_STATES.qos))
         self.create_subscription(Imu, I.IMU.name, self._on_imu, qos_profile(I.IMU.qos))
-        self.joints: dict[int, JointState] = {}
-        self.imus: dict[int, Imu] = {}
+        self.pairer = I.StampPairer()
         self.last_answered = -1
         self.answered = 0
         self.get_logger().info(f"controller {self.controller.name}, spine {self.spine_mode}")
@@ -81,22 +103,34 @@ class PolicyNode(Node):
                                            reason=f"{param.name} is read at start only")
         return SetParametersResult(successful=True)
 
+    def check_driver(self) -> None:
+        """Refuse to run (ValueError) when the driver's spine_mode differs from ours."""
+        name, wait_s = self.driver
+        if not name:
+            return
+        theirs = driver_spine_mode(self, name, wait_s)
+        if theirs is None:
+            self.get_logger().warning(f"cannot read {name}'s spine_mode within {wait_s} s: "
+                                      f"spine mode not checked against the driver")
+        elif theirs != self.spine_mode:
+            raise ValueError(f"spine mode mismatch: policy_node spine_mode "
+                             f"{self.spine_mode!r} but {name} spine_mode {theirs!r}")
+        else:
+            self.get_logger().info(f"spine_mode {theirs!r} matches {name}'s")
+
     def _on_joints(self, msg: JointState) -> None:
-        self.joints[_stamp(msg)] = msg
-        self._answer(_stamp(msg))
+        self._answer(_stamp(msg), self.pairer.add(0, _stamp(msg), msg))
 
     def _on_imu(self, msg: Imu) -> None:
-        self.imus[_stamp(msg)] = msg
-        self._answer(_stamp(msg))
+        self._answer(_stamp(msg), self.pairer.add(1, _stamp(msg), msg))
 
-    def _answer(self, stamp: int) -> None:
-        if stamp not in self.joints or stamp not in self.imus:
+    def _answer(self, stamp: int, pair: tuple | None) -> None:
+        if pair is None:
             return
-        joints, imu = self.joints.pop(stamp), self.imus.pop(stamp)
+        joints, imu = pair
         if stamp <= self.last_answered:  # time went back: the sim restarted
             self.controller.reset()
         self.last_answered = stamp
-        self._prune(stamp)
         try:
             q = imu.orientation
             obs = assemble(*_ordered(joints), [q.x, q.y, q.z, q.w])
@@ -110,11 +144,6 @@ class PolicyNode(Node):
         self.pub.publish(out)
         self.answered += 1
 
-    def _prune(self, stamp: int) -> None:
-        for store in (self.joints, self.imus):
-            for old in [k for k in store if k < stamp]:
-                del store[old]
-
     def finish(self) -> None:
         """At exit: the final log line and the stats file."""
         log_final(self, f"answered {self.answered} states")
@@ -122,9 +151,36 @@ class PolicyNode(Node):
             Path(self.stats_file).write_text(json.dumps({"published": self.answered}))
 
 
+def check_policy_spine(spine_mode: str, controller) -> None:
+    """ValueError when a policy file was trained with another spine than `spine_mode`."""
+    trained = getattr(controller, "metadata", {}).get("spine")
+    if trained is not None and trained != spine_mode:
+        raise ValueError(f"spine mode mismatch: policy_node spine_mode {spine_mode!r} but "
+                         f"policy file {controller.name} spine {trained!r}")
+
+
+def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
+    """The driver node's spine_mode parameter, or None if it cannot be read in time."""
+    client = AsyncParameterClient(node, driver)
+    if not client.wait_for_services(timeout_sec=wait_s):
+        return None
+    future = client.get_parameters(["spine_mode"])
+    rclpy.spin_until_future_complete(node, future, timeout_sec=wait_s)
+    result = future.result()
+    if result is None or not result.values:
+        return None
+    value = result.values[0]
+    return value.string_value if value.type == ParameterType.PARAMETER_STRING else None
+
+
+def _spin(node: PolicyNode) -> None:
+    node.check_driver()
+    spin_until_signal(node)
+
+
 def main(args: list[str] | None = None) -> int:
     """Entry point `policy_node`."""
-    return run_node("policy_node", PolicyNode, args=args)
+    return run_node("policy_node", PolicyNode, _spin, args)
 
 
 if __name__ == "__main__":

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+import re
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -105,3 +107,11 @@ def validate_targets(name: str, values, length: int = R.NUM_MOTORS) -> np.ndarra
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: values must be finite, got {arr.tolist()}")
     return arr
+
+
+def field_comments(cls) -> dict[str, str]:
+    """Each field's trailing comment in the source of dataclass `cls` (its description)."""
+    pattern = re.compile(r"^\s+(\w+): [^#]*#\s*(.+)$")
+    return {m.group(1): m.group(2).strip() for m in map(pattern.match,
+                                                         inspect.getsource(cls).splitlines())
+            if m}

@@ -17,7 +17,7 @@ from typing import Literal
 import numpy as np
 
 from stoch2_sim import robot as R
-from stoch2_sim.config import SimConfig
+from stoch2_sim.config import SPINE_MODES, SimConfig, field_comments
 
 # --- frames (REP-105) ------------------------------------------------------------------
 ODOM_FRAME = "odom"  # world-fixed, z up, starts at the robot's reset position
@@ -255,16 +255,58 @@ Mode = Literal["lockstep", "realtime"]
 class SimNodeSettings:
     """sim_node parameters beyond SimConfig."""
 
-    mode: Mode = "lockstep"  # lockstep: step on the command answering t; realtime: wall timer
+    mode: Mode = "lockstep"  # 'lockstep': step on the command answering t; 'realtime': wall grid
     duration_s: float = 0.0  # [s] sim time after which the node exits (0: run until stopped)
-    watchdog_timeout_s: float = WatchdogConfig().timeout_s  # [s] wall
-    watchdog_action: WatchdogAction = WatchdogConfig().action
+    watchdog_timeout_s: float = WatchdogConfig().timeout_s  # [s] wall without a good command
+    watchdog_action: WatchdogAction = WatchdogConfig().action  # 'hold' or 'damp' when tripped
     max_command_age_s: float = 0.05  # [s] realtime: oldest state a command may answer
     wait_subscribers: int = 1  # lockstep: /joint_states subscriptions before the first step
     wait_all_topics: bool = False  # lockstep: also wait for a subscriber on every state topic
     settle_s: float = 0.3  # [s] wall pause after discovery before publishing t = 0
     log_throttle_s: float = 1.0  # [s] at most one bad-command log line per reason per period
     stats_file: str = ""  # write loop timing and counts here as JSON at exit (empty: don't)
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """A node parameter as `ros2 param describe` shows it, and the range it must lie in."""
+
+    description: str
+    low: float | None = None  # inclusive lower bound (None: none)
+    high: float | None = None  # inclusive upper bound (None: none)
+    dynamic: bool = False  # takes effect when set while running (else read-only)
+
+
+def check_parameter(name: str, value, spec: ParamSpec) -> None:
+    """Raise ValueError naming `name` when a numeric value lies outside the spec's range."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return
+    if (spec.low is not None and value < spec.low) or (spec.high is not None
+                                                       and value > spec.high):
+        raise ValueError(f"{name} must be in [{spec.low}, {spec.high}], got {value}")
+
+
+SIM_PARAMETER_RANGES = {
+    "physics_dt_s": (1e-4, 0.05), "control_dt_s": (1e-3, 0.1), "solver_iterations": (1, 1000),
+    "erp": (0.0, 1.0), "kp": (0.0, 1e4), "kd": (0.0, 1e3), "spine_kp": (0.0, 1e4),
+    "spine_kd": (0.0, 1e3), "torque_limit_nm": (0.0, 100.0),
+    "spine_torque_limit_nm": (0.0, 100.0), "friction": (0.0, 10.0),
+    "plane_friction": (0.0, 10.0), "rigid_spine_hold_nm": (0.0, 1e4), "seed": (0, 2**31 - 1),
+    "start_height_m": (0.05, 2.0), "start_noise_rad": (0.0, 1.0),
+    "closure_max_force_n": (0.0, 1e5), "duration_s": (0.0, 1e6),
+    "watchdog_timeout_s": (1e-3, 3600.0), "max_command_age_s": (0.0, 10.0),
+    "wait_subscribers": (0, 100), "settle_s": (0.0, 60.0), "log_throttle_s": (0.0, 3600.0),
+}
+"""Valid ranges of sim_node's numeric parameters (SimConfig + SimNodeSettings)."""
+
+
+def sim_parameter_specs() -> dict[str, ParamSpec]:
+    """Descriptors of every sim_node parameter: the field comments, ranges, all read-only
+    (the node reads them at start; a change while running would be ignored)."""
+    notes = {**field_comments(SimConfig), **field_comments(SimNodeSettings)}
+    notes["spine_mode"] = f"one of {list(SPINE_MODES)}; {notes['spine_mode']}"
+    return {name: ParamSpec(notes.get(name, ""), *SIM_PARAMETER_RANGES.get(name, (None, None)))
+            for name in parameter_defaults()}
 
 
 def parameter_defaults() -> dict:
@@ -393,3 +435,33 @@ class LoopStats:
             "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,
             "commands_timed": len(lat),
         }
+
+
+class StampPairer:
+    """Pairs the /joint_states and /imu/data messages of one state by stamp, keeping at
+    most `keep` unmatched messages per topic (a topic that stops cannot fill memory)."""
+
+    def __init__(self, keep: int = 100):
+        self.keep = keep
+        self._waiting: tuple[dict, dict] = ({}, {})
+        self.dropped = 0  # unmatched messages given up (evicted or older than a pair)
+
+    def add(self, which: int, stamp_ns: int, msg) -> tuple | None:
+        """Message of topic `which` (0: joints, 1: IMU); (joints, imu) once both are in."""
+        mine, other = self._waiting[which], self._waiting[1 - which]
+        mine[stamp_ns] = msg
+        if stamp_ns not in other:
+            if len(mine) > self.keep:
+                mine.pop(next(iter(mine)))  # the oldest to arrive
+                self.dropped += 1
+            return None
+        pair = (mine.pop(stamp_ns), other.pop(stamp_ns))
+        for store in self._waiting:
+            for old in [k for k in store if k < stamp_ns]:
+                del store[old]
+                self.dropped += 1
+        return pair if which == 0 else pair[::-1]
+
+    def waiting(self) -> int:
+        """Unmatched messages held."""
+        return sum(len(store) for store in self._waiting)

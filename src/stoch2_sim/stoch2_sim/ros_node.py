@@ -7,7 +7,8 @@ import sys
 
 import rclpy
 from builtin_interfaces.msg import Time
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -61,12 +62,38 @@ def log_final(node: Node, text: str) -> None:
         print(f"[{node.get_name()}] {text}", file=sys.stderr)
 
 
-def read_parameters(node: Node, defaults: dict) -> dict:
-    """Declare `defaults` as parameters (ints accepted for floats) and read them back."""
-    loose = ParameterDescriptor(dynamic_typing=True)
+def descriptor(spec: I.ParamSpec | None) -> ParameterDescriptor:
+    """The rclpy descriptor of a parameter: description, range, read-only unless dynamic.
+
+    dynamic_typing stays on so that YAML ints are accepted for floats; ranges are checked
+    by interfaces.check_parameter (rclpy skips them for an int given to a float)."""
+    spec = spec or I.ParamSpec("")
+    out = ParameterDescriptor(dynamic_typing=True, description=spec.description,
+                              read_only=not spec.dynamic)
+    if spec.low is not None and spec.high is not None:
+        if isinstance(spec.low, int) and isinstance(spec.high, int):
+            out.integer_range = [IntegerRange(from_value=spec.low, to_value=spec.high)]
+        else:
+            out.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                           to_value=float(spec.high))]
+    return out
+
+
+def read_parameters(node: Node, defaults: dict,
+                    specs: dict[str, I.ParamSpec] | None = None) -> dict:
+    """Declare `defaults` as parameters (ints accepted for floats) and read them back.
+
+    A value outside its spec's range raises ValueError naming the parameter."""
+    specs = specs or {}
     for name, value in defaults.items():
-        node.declare_parameter(name, value, loose)
+        try:
+            node.declare_parameter(name, value, descriptor(specs.get(name)))
+        except InvalidParameterValueException as exc:
+            raise ValueError(f"{name}: {exc}") from exc
     values = {name: node.get_parameter(name).value for name in defaults}
+    for name, value in values.items():
+        if name in specs:
+            I.check_parameter(name, value, specs[name])
     return {name: float(v) if isinstance(defaults[name], float) and isinstance(v, int) else v
             for name, v in values.items()}
 

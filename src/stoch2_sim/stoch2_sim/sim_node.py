@@ -82,7 +82,7 @@ class SimNode(Node):
     def __init__(self):
         super().__init__("sim_node")
         self.config, self.settings = I.from_parameters(
-            read_parameters(self, I.parameter_defaults()))
+            read_parameters(self, I.parameter_defaults(), I.sim_parameter_specs()))
         self.sim = Simulator(self.config)
         s = self.settings
         age_ns = 0 if s.mode == "lockstep" else I.time_to_stamp_ns(s.max_command_age_s)

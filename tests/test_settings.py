@@ -1,0 +1,141 @@
+"""Settings that mean what they say: validated where they enter, one home for defaults,
+the YAML honoured, spine mode checked across the graph."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from stoch2_analysis.analyze import SETTINGS_FILE
+from stoch2_analysis.bringup import child_env
+from stoch2_analysis.demo import graph_parameters, run_graph
+from stoch2_analysis.evaluate import EvalConfig
+from stoch2_policy.action import joint_targets
+from stoch2_policy.controllers import make_controller
+from stoch2_policy.policy_node import check_policy_spine
+from stoch2_sim import interfaces as I
+from stoch2_sim import robot as R
+from stoch2_sim.simulator import SimConfig, Simulator
+
+DEMO_YAML = Path(__file__).resolve().parents[1] / "config" / "demo.yaml"
+CHOICES = r"spine_mode must be one of \['active', 'rigid'\], got 'Rigid'"
+
+
+def test_unknown_spine_mode_is_refused_by_simconfig_and_joint_targets():
+    with pytest.raises(ValueError, match=CHOICES):
+        SimConfig(spine_mode="Rigid")
+    with pytest.raises(ValueError, match=CHOICES):
+        joint_targets(np.array([0.15, 0.0, 0.15, 0.0, 0.0]), "Rigid")
+
+
+def test_control_period_must_be_a_whole_number_of_physics_steps():
+    assert SimConfig(control_dt_s=0.005, physics_dt_s=0.001).substeps == 5
+    with pytest.raises(ValueError, match="control_dt_s 0.005 must be a whole multiple of "
+                                         "physics_dt_s 0.002"):
+        SimConfig(control_dt_s=0.005, physics_dt_s=0.002)
+
+
+def test_parameter_ranges_name_the_parameter():
+    spec = I.sim_parameter_specs()["friction"]
+    assert spec.description == "foot-ground friction coefficient" and not spec.dynamic
+    I.check_parameter("friction", 0.8, spec)
+    with pytest.raises(ValueError, match=r"friction must be in \[0.0, 10.0\], got -1"):
+        I.check_parameter("friction", -1, spec)
+
+
+def test_spine_torque_limit_caps_only_the_spine_motors():
+    sim = Simulator(SimConfig(spine_torque_limit_nm=0.5))
+    target = np.zeros(R.NUM_MOTORS)
+    target[list(R.SPINE_INDEX)] = [0.2, -0.2]  # 100 N m/rad * 0.2 rad = 20 N m wanted
+    target[R.HIP_INDEX["fl"]] = 0.5  # 40 N m/rad * 0.5 rad = 20 N m wanted, 7 allowed
+    effort = sim.step(target).effort
+    sim.close()
+    assert np.abs(effort[list(R.SPINE_INDEX)]).max() == pytest.approx(0.5)
+    assert abs(effort[R.HIP_INDEX["fl"]]) == pytest.approx(R.TORQUE_LIMIT_NM)
+
+
+def test_stamp_pairer_pairs_by_stamp_and_bounds_what_waits():
+    pairer = I.StampPairer(keep=3)
+    assert pairer.add(0, 10, "j10") is None
+    assert pairer.add(1, 10, "i10") == ("j10", "i10")
+    assert pairer.add(1, 20, "i20") is None and pairer.add(0, 30, "j30") is None
+    assert pairer.add(0, 20, "j20") == ("j20", "i20")  # j30 is newer: it stays
+    assert pairer.waiting() == 1
+    for stamp in (40, 50, 60, 70):  # the IMU stopped: joints pile up, at most 3 kept
+        pairer.add(0, stamp, f"j{stamp}")
+    assert pairer.waiting() == 3 and pairer.dropped == 2  # j30, j40 evicted
+    assert pairer.add(1, 60, "i60") == ("j60", "i60")  # j50 (older than a pair) dropped
+    assert pairer.waiting() == 1 and pairer.dropped == 3
+
+
+def test_a_policy_file_trained_with_another_spine_is_refused():
+    check_policy_spine("rigid", make_controller("rigid"))
+    check_policy_spine("active", make_controller("scripted"))  # no file, nothing to check
+    with pytest.raises(ValueError, match=r"policy_node spine_mode 'active' but policy file "
+                                         r".*rigid\.pt spine 'rigid'"):
+        check_policy_spine("active", make_controller("rigid"))
+
+
+def _node(module: str, *params: str) -> list[str]:
+    cmd = [sys.executable, "-m", module, "--ros-args"]
+    for p in params:
+        cmd += ["-p", p]
+    return cmd
+
+
+def test_sim_node_refuses_an_unknown_spine_mode_and_an_out_of_range_value():
+    for param, text in (("spine_mode:=Rigid", CHOICES.replace("\\", "")),
+                        ("friction:=-1.0", "friction out of range Min: 0.0, Max: 10.0"),
+                        ("friction:=-1", "friction must be in [0.0, 10.0], got -1")):
+        out = subprocess.run(_node("stoch2_sim.sim_node", param), env=child_env(),
+                             capture_output=True, text=True, timeout=60)
+        assert out.returncode == 2 and text in out.stderr, out.stderr
+
+
+def test_policy_node_refuses_a_driver_with_another_spine_mode():
+    sim = subprocess.Popen(_node("stoch2_sim.sim_node", "mode:=realtime", "spine_mode:=rigid",
+                                 "wait_subscribers:=0"), env=child_env(),
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        out = subprocess.run(_node("stoch2_policy.policy_node", "spine_mode:=active"),
+                             env=child_env(), capture_output=True, text=True, timeout=60)
+    finally:
+        sim.terminate()
+        sim.wait(timeout=20)
+    assert out.returncode == 2, out.stderr
+    assert ("spine mode mismatch: policy_node spine_mode 'active' but sim_node spine_mode "
+            "'rigid'") in out.stderr
+
+
+def _edited_template(tmp_path, **sim_values) -> Path:
+    params = yaml.safe_load(DEMO_YAML.read_text())
+    params["sim_node"]["ros__parameters"].update(sim_values)
+    path = tmp_path / "demo.yaml"
+    path.write_text(yaml.safe_dump(params))
+    return path
+
+
+def test_graph_parameters_keep_the_template_and_fill_the_rest_from_simconfig(tmp_path):
+    params = graph_parameters(EvalConfig(spine="rigid", seed=3),
+                              _edited_template(tmp_path, friction=0.8, kp=1), 2.0)
+    sim = params["sim_node"]["ros__parameters"]
+    assert (sim["friction"], sim["kp"], sim["spine_mode"], sim["seed"]) == (0.8, 1.0,
+                                                                             "rigid", 3)
+    assert sim["kd"] == SimConfig().kd and sim["duration_s"] == 2.0  # not named: default
+    assert sim["wait_subscribers"] == 2  # the template's
+
+
+def test_a_friction_edit_in_demo_yaml_reaches_the_running_sim(tmp_path):
+    overrides = {"sim_node": {"stats_file": str(tmp_path / "sim_stats.json")}}
+    template = _edited_template(tmp_path, friction=0.8)
+    run_graph(EvalConfig(seconds=0.5), tmp_path / "run", template, overrides)
+    recorded = yaml.safe_load((tmp_path / "run" / "bag" / SETTINGS_FILE).read_text())
+    assert recorded["sim_node"]["ros__parameters"]["friction"] == 0.8
+    stats = json.loads((tmp_path / "sim_stats.json").read_text())
+    assert stats["sim_config"]["friction"] == 0.8  # what the sim node ran with
+    shutil.rmtree(tmp_path / "run")
