@@ -3,8 +3,9 @@
     python -m stoch2_analysis.pingpong_node echo      # answers /bench/ping on /bench/pong
     python -m stoch2_analysis.pingpong_node ping 3000 # prints round trips per second
 
-The messages are /joint_states-sized JointStates on the contract's QoS, so the figure is
-the rate limit of any lockstep loop in this stack.
+The messages are /joint_states-sized JointStates on the contract's QoS, spun by the
+stack's executor (ros_node.make_executor), so the figure is the rate limit of any
+lockstep loop in this stack.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from sensor_msgs.msg import JointState
 
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
-from stoch2_sim.ros_node import qos_profile
+from stoch2_sim.ros_node import make_executor, qos_profile
 
 PING, PONG = "/bench/ping", "/bench/pong"
 
@@ -34,7 +35,10 @@ def echo(node: Node) -> None:
     qos = qos_profile(I.STATE_QOS)
     pub = node.create_publisher(JointState, PONG, qos)
     node.create_subscription(JointState, PING, pub.publish, qos)
-    rclpy.spin(node)
+    executor = make_executor()
+    executor.add_node(node)
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
 
 
 def ping(node: Node, count: int) -> dict:
@@ -43,15 +47,17 @@ def ping(node: Node, count: int) -> dict:
     pub = node.create_publisher(JointState, PING, qos)
     got: list[int] = []
     node.create_subscription(JointState, PONG, lambda m: got.append(1), qos)
+    executor = make_executor()
+    executor.add_node(node)
     while pub.get_subscription_count() == 0 or node.count_publishers(PONG) == 0:
-        rclpy.spin_once(node, timeout_sec=0.05)
+        executor.spin_once(timeout_sec=0.05)
     time.sleep(0.5)
     msg = _message()
     t0 = time.perf_counter()
     for k in range(count):
         pub.publish(msg)
         while len(got) <= k:
-            rclpy.spin_once(node, timeout_sec=1.0)
+            executor.spin_once(timeout_sec=1.0)
     wall = time.perf_counter() - t0
     return {"round_trips": count, "wall_s": wall, "pingpong_per_s": count / wall}
 

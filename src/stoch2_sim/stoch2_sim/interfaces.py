@@ -70,7 +70,7 @@ CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", CLOCK_QOS, "sim",
 
 TOPICS = (JOINT_STATES, IMU, JOINT_COMMANDS, ODOM, CLOCK)
 TOPIC_BY_NAME = {t.name: t for t in TOPICS}
-STATE_TOPICS = (CLOCK, IMU, ODOM, JOINT_STATES)  # published every control step, in this order
+STATE_TOPICS = (IMU, JOINT_STATES, ODOM, CLOCK)  # published every control step, in this order
 
 
 def state_rate_hz(config: SimConfig = SimConfig()) -> float:

@@ -9,7 +9,7 @@ import rclpy
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -32,6 +32,16 @@ def stamp_msg(stamp_ns: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
+def make_executor():
+    """The executor every node spins: rclpy's EventsExecutor (C++ event queue).
+
+    The profile of the lockstep graph (py-spy, docs/interfaces.md) had each process
+    spending about a fifth of its CPU rebuilding the SingleThreadedExecutor's wait set
+    for every message; the events executor dispatches a message without it (lockstep
+    290 -> 440 steps/s measured here)."""
+    return EventsExecutor()
+
+
 def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int | None:
     """Spin until SIGINT/SIGTERM or done(); returns the signal number, if any.
 
@@ -43,7 +53,7 @@ def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int 
     caught: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: caught.append(signum))
-    executor = SingleThreadedExecutor()  # one executor, not one per spin_once call
+    executor = make_executor()
     executor.add_node(node)
     try:
         while not caught and not done() and rclpy.ok():

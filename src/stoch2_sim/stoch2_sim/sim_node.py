@@ -117,12 +117,12 @@ class SimNode(Node):
     def _publish(self, state: SimState) -> None:
         self.stamp_ns = I.time_to_stamp_ns(state.time_s)
         stamp = stamp_msg(self.stamp_ns)
-        self.pubs[I.CLOCK.name].publish(ClockMsg(clock=stamp))
-        self.pubs[I.IMU.name].publish(imu_msg(state, stamp))
-        self.pubs[I.ODOM.name].publish(odom_msg(state, stamp))
+        self.pubs[I.IMU.name].publish(imu_msg(state, stamp))  # the policy's inputs first
         self.pubs[I.JOINT_STATES.name].publish(joint_state_msg(state, stamp))
-        self.published += len(self.pubs)
         self.stats.published(self.stamp_ns, time.perf_counter())
+        self.pubs[I.ODOM.name].publish(odom_msg(state, stamp))
+        self.pubs[I.CLOCK.name].publish(ClockMsg(clock=stamp))
+        self.published += len(self.pubs)
 
     def _step(self, position: np.ndarray, velocity: np.ndarray | None) -> None:
         self.stats.stepped(self._now_s())
