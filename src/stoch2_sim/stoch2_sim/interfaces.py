@@ -387,6 +387,7 @@ class LoopStats:
         self.late_s: list[float] = []  # realtime: start of each published step after its slot
         self.missed_slots = 0
         self.overruns = 0
+        self.resume_slots: list[int] = []  # per watchdog release: slots to the command's use
 
     def published(self, stamp_ns: int, wall_s: float) -> None:
         """A state went out at wall time `wall_s`."""
@@ -410,6 +411,10 @@ class LoopStats:
         self.missed_slots += missed
         self.overruns += int(work_s > self.period_s)
 
+    def resumed(self, slots: int) -> None:
+        """A command that released the watchdog was applied `slots` slots after it came."""
+        self.resume_slots.append(int(slots))
+
     def on_time_fraction(self) -> float:
         """Realtime slots run within half a period of their time, over all slots so far."""
         slots = len(self.late_s) + self.missed_slots
@@ -430,6 +435,7 @@ class LoopStats:
             "missed_slots": self.missed_slots,
             "late_steps": int(np.count_nonzero(late >= 500.0 * self.period_s)),
             "overruns": self.overruns,
+            "resume_slots": list(self.resume_slots),
             "late_ms_p99": float(np.percentile(late, 99)) if len(late) else math.nan,
             "latency_ms_p50": float(np.percentile(lat, 50)) if len(lat) else math.nan,
             "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,

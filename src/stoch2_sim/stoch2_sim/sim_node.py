@@ -103,6 +103,7 @@ class SimNode(Node):
         self.done = False
         self._ready_since: float | None = None
         self.grid: I.WallGrid | None = None
+        self._released_at: float | None = None  # wall time a command released the watchdog
         self.steps = 0
         self.t_start = time.perf_counter()
         period = self.config.control_dt_s if s.mode == "realtime" else 0.01
@@ -173,7 +174,10 @@ class SimNode(Node):
         now = self._now_s()
         due = self.grid.take(now)
         if due is not None:
-            self._realtime_step(*due, now)
+            slot, missed = due
+            end = round(self.settings.duration_s / self.config.control_dt_s)
+            over = slot - end if end > 0 else 0  # a catch-up ends at duration_s too
+            self._realtime_step(slot - max(over, 0), missed - max(over, 0), now)
         return max(0.0, self.grid.time_of(self.grid.next_slot) - self._now_s())
 
     def _realtime_step(self, slot: int, missed: int, now: float) -> None:
@@ -189,6 +193,9 @@ class SimNode(Node):
                                       throttle_duration_sec=self.settings.log_throttle_s)
         self._advance(*self._targets())
         self.stats.stepped(now, now - self.grid.time_of(slot), missed, self._now_s() - now)
+        if self._released_at is not None:  # the first step with the new policy's command
+            self.stats.resumed(slot - self.grid.slot(self._released_at))
+            self._released_at = None
 
     def _targets(self) -> tuple[np.ndarray, np.ndarray | None]:
         """Position and velocity targets of this step: the command's, or the watchdog's."""
@@ -230,6 +237,7 @@ class SimNode(Node):
         self.stats.commanded(stamp, time.perf_counter())
         if self.watchdog.tripped:
             self.get_logger().info("commands are back: watchdog released")
+            self._released_at = self._now_s()
         self.watchdog.feed(self._now_s())
         if self.settings.mode == "lockstep":
             self._step(self.targets, self.velocity)
