@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from pathlib import Path
 
@@ -134,14 +135,16 @@ def _pingpong(count: int = 3000) -> float:
     return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
 
 
-def _graph_run(mode: str, seconds: float, folder: Path) -> dict:
-    """Sim, policy (scripted) and recorder for `seconds`; the nodes' stats and the bag."""
+def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None) -> dict:
+    """Sim, policy (scripted) and recorder for `seconds`; the nodes' stats and the bag.
+
+    sim: extra sim_node parameters (e.g. the control and physics periods)."""
     from stoch2_analysis.demo import run_graph
     from stoch2_analysis.evaluate import EvalConfig
     from stoch2_analysis.recorder import read_raw
 
     overrides = {"sim_node": {"mode": mode, "watchdog_timeout_s": 30.0,
-                              "stats_file": str(folder / "sim_stats.json")},
+                              "stats_file": str(folder / "sim_stats.json"), **(sim or {})},
                  "policy_node": {"stats_file": str(folder / "policy_stats.json")}}
     run_graph(EvalConfig(seconds=seconds), folder, Path("config/demo.yaml"), overrides)
     sim = json.loads((folder / "sim_stats.json").read_text())
@@ -151,8 +154,36 @@ def _graph_run(mode: str, seconds: float, folder: Path) -> dict:
             "bag": folder / "bag"}
 
 
-def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0) -> dict:
-    """Round trip, lockstep and realtime loops of the node graph, and the recorder."""
+REALTIME_RATES_HZ = (100, 200, 500)
+"""Control rates of the realtime runs: those motor drivers of legged robots run at."""
+
+
+def periods_for(rate_hz: int, max_physics_dt_s: float = SimConfig().physics_dt_s) -> dict:
+    """control_dt_s of `rate_hz` and the largest physics step <= max_physics_dt_s that
+    divides it (100 Hz: 2 ms x 5; 200 Hz: 1.67 ms x 3; 500 Hz: 2 ms x 1)."""
+    control = 1.0 / rate_hz
+    return {"control_dt_s": control,
+            "physics_dt_s": control / math.ceil(control / max_physics_dt_s - 1e-9)}
+
+
+def _realtime_figures(rate_hz: int, seconds: float, folder: Path) -> tuple[dict, dict]:
+    """One realtime run at `rate_hz`: its bench figures and the run."""
+    run = _graph_run("realtime", seconds, folder / f"realtime_{rate_hz}hz", periods_for(rate_hz))
+    s, key = run["sim"], f"graph.realtime_{rate_hz}hz"
+    return {f"{key}_on_time_fraction": round(s["on_time_fraction"], 5),
+            f"{key}_latency_ms_p50": round(s["latency_ms_p50"], 3),
+            f"{key}_latency_ms_p99": round(s["latency_ms_p99"], 3),
+            f"{key}_missed_slots": s["missed_slots"],
+            f"{key}_late_steps": s["late_steps"],
+            f"{key}_overruns": s["overruns"],
+            f"{key}_lost_messages": run["published"] - run["recorded"]}, run
+
+
+def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
+                other_rates_s: float = 20.0) -> dict:
+    """Round trip, lockstep and realtime loops of the node graph, and the recorder.
+
+    Realtime runs `realtime_s` at 100 Hz and `other_rates_s` at each other rate."""
     import tempfile
 
     from stoch2_analysis.bag import read_trace
@@ -161,16 +192,23 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0) -> dict:
     folder = Path(tempfile.mkdtemp(prefix="stoch2-bench-"))
     pingpong = _pingpong()
     lockstep = _graph_run("lockstep", lockstep_s, folder / "lockstep")
-    realtime = _graph_run("realtime", realtime_s, folder / "realtime")
+    rates: dict = {}
+    for hz in REALTIME_RATES_HZ:
+        figures, run = _realtime_figures(hz, realtime_s if hz == 100 else other_rates_s,
+                                         folder)
+        rates.update(figures)
+        if hz == 100:
+            realtime = run
     t0 = time.perf_counter()
     summarize(read_trace(realtime["bag"]))
     analysis_s = time.perf_counter() - t0
     return {
         "graph.pingpong_per_s": round(pingpong, 1),
         "graph.lockstep_steps_per_s": round(lockstep["sim"]["steps_per_s"], 1),
-        "graph.realtime_on_time_fraction": round(realtime["sim"]["on_time_fraction"], 5),
-        "graph.latency_ms_p50": round(realtime["sim"]["latency_ms_p50"], 3),
-        "graph.latency_ms_p99": round(realtime["sim"]["latency_ms_p99"], 3),
+        "graph.realtime_on_time_fraction": rates["graph.realtime_100hz_on_time_fraction"],
+        "graph.latency_ms_p50": rates["graph.realtime_100hz_latency_ms_p50"],
+        "graph.latency_ms_p99": rates["graph.realtime_100hz_latency_ms_p99"],
+        **rates,
         "recorder.messages": realtime["recorded"],
         "recorder.lost_messages": realtime["published"] - realtime["recorded"],
         "recorder.lockstep_lost_messages": lockstep["published"] - lockstep["recorded"],
