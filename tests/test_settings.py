@@ -139,3 +139,31 @@ def test_a_friction_edit_in_demo_yaml_reaches_the_running_sim(tmp_path):
     stats = json.loads((tmp_path / "sim_stats.json").read_text())
     assert stats["sim_config"]["friction"] == 0.8  # what the sim node ran with
     shutil.rmtree(tmp_path / "run")
+
+
+def test_parameters_carry_descriptors_and_refuse_changes_that_would_be_ignored():
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from stoch2_policy.policy_node import DEFAULTS, SPECS
+    from stoch2_sim.ros_node import read_parameters
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("descriptor_check", context=context)
+        values = read_parameters(node, I.parameter_defaults(), I.sim_parameter_specs())
+        assert values["friction"] == SimConfig().friction
+        described = node.describe_parameter("friction")
+        assert described.description == "foot-ground friction coefficient"
+        assert described.read_only and described.floating_point_range[0].to_value == 10.0
+        result = node.set_parameters([Parameter("kp", value=10.0)])[0]
+        assert not result.successful and node.get_parameter("kp").value == SimConfig().kp
+        policy = rclpy.create_node("descriptor_check_policy", context=context)
+        read_parameters(policy, DEFAULTS, SPECS)
+        assert not policy.describe_parameter("v_des").read_only  # the one live setting
+        assert policy.describe_parameter("spine_mode").read_only
+        node.destroy_node()
+        policy.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)

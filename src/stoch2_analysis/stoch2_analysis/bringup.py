@@ -37,6 +37,7 @@ class BringupConfig:
     drain_s: float = 0.5  # [s] wall pause before stopping the recorder
     log_dir: str = ""  # each node's output goes to <log_dir>/<node>.log; empty: inherited
     wall_limit_s: float = 0.0  # [s] wall-clock limit on the whole run (0: none)
+    recorder_nice: int = 5  # the recorder yields the CPU to the control loop (0: same)
 
 
 def child_env(base: dict | None = None) -> dict:
@@ -85,9 +86,11 @@ def _start(config: BringupConfig, env: dict) -> dict[str, subprocess.Popen]:
         if config.log_dir:
             Path(config.log_dir).mkdir(parents=True, exist_ok=True)
             out = open(Path(config.log_dir) / f"{name}.log", "w")  # noqa: SIM115
+        nice = config.recorder_nice if name == "recorder" else 0
         procs[name] = subprocess.Popen(node_command(module, config), env=env, stdout=out,
                                        stderr=subprocess.STDOUT if out else None,
-                                       start_new_session=True)
+                                       start_new_session=True,
+                                       preexec_fn=(lambda n=nice: os.nice(n)) if nice else None)
     return procs
 
 

@@ -21,6 +21,14 @@ from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_nod
 
 DEFAULTS = {"bag": "", "rate": 1.0, "start_offset_s": 0.0, "loop": False, "topics": [""],
             "wait_subscribers_s": 2.0}
+SPECS = {  # all read at start: read-only
+    "bag": I.ParamSpec("bag directory or MCAP file to play"),
+    "rate": I.ParamSpec("playback speed over the recorded timing", 1e-3, 1e3),
+    "start_offset_s": I.ParamSpec("[s] skip this much of the bag's start", 0.0, 1e6),
+    "loop": I.ParamSpec("play the bag again and again"),
+    "topics": I.ParamSpec("topics to play ('' entries ignored; none: all)"),
+    "wait_subscribers_s": I.ParamSpec("[s] wall wait for subscribers before playing", 0.0, 600.0),
+}
 
 
 class ReplayNode(Node):
@@ -28,7 +36,7 @@ class ReplayNode(Node):
 
     def __init__(self):
         super().__init__("replay_node")
-        p = read_parameters(self, DEFAULTS)
+        p = read_parameters(self, DEFAULTS, SPECS)
         self.config = ReplayConfig(bag=p["bag"], rate=p["rate"],
                                    start_offset_s=p["start_offset_s"], loop=p["loop"],
                                    topics=tuple(t for t in p["topics"] if t))
