@@ -143,9 +143,12 @@ def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None)
     from stoch2_analysis.evaluate import EvalConfig
     from stoch2_analysis.recorder import read_raw
 
+    priority = RT_PRIORITY if mode == "realtime" else 0
     overrides = {"sim_node": {"mode": mode, "watchdog_timeout_s": 30.0,
-                              "stats_file": str(folder / "sim_stats.json"), **(sim or {})},
-                 "policy_node": {"stats_file": str(folder / "policy_stats.json")}}
+                              "stats_file": str(folder / "sim_stats.json"),
+                              "rt_priority": priority, **(sim or {})},
+                 "policy_node": {"stats_file": str(folder / "policy_stats.json"),
+                                 "rt_priority": priority}}
     run_graph(EvalConfig(seconds=seconds), folder, Path("config/demo.yaml"), overrides)
     sim = json.loads((folder / "sim_stats.json").read_text())
     published = sim["published"] + json.loads((folder / "policy_stats.json").read_text())[
@@ -153,6 +156,12 @@ def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None)
     return {"sim": sim, "published": published, "recorded": len(read_raw(folder / "bag")[1]),
             "bag": folder / "bag"}
 
+
+RT_PRIORITY = 50
+"""SCHED_FIFO priority of the sim's and the policy's loop threads in the realtime runs,
+as a robot's driver and controller run (ros2_control's default is 50); a node refused
+it logs a warning and runs normally. Lockstep runs at normal priority, as its bound's
+parts (ping-pong, the sim section) are measured."""
 
 REALTIME_RATES_HZ = (100, 200, 500)
 """Control rates of the realtime runs: those motor drivers of legged robots run at."""
@@ -177,6 +186,15 @@ def _realtime_figures(rate_hz: int, seconds: float, folder: Path) -> tuple[dict,
             f"{key}_late_steps": s["late_steps"],
             f"{key}_overruns": s["overruns"],
             f"{key}_lost_messages": run["published"] - run["recorded"]}, run
+
+
+def _in_run_bound(pingpong: float, sim: dict) -> dict:
+    """Lockstep against a bound from the same run: a round trip plus the sim node's own
+    mean Simulator.step time (the sim section's rate is taken in another process)."""
+    bound = 1.0 / (1.0 / pingpong + sim["sim_step_ms_mean"] * 1e-3)
+    return {"graph.lockstep_sim_step_ms": round(sim["sim_step_ms_mean"], 3),
+            "graph.lockstep_in_run_bound_steps_per_s": round(bound, 1),
+            "graph.lockstep_over_in_run_bound": round(sim["steps_per_s"] / bound, 3)}
 
 
 def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
@@ -205,6 +223,7 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
     return {
         "graph.pingpong_per_s": round(pingpong, 1),
         "graph.lockstep_steps_per_s": round(lockstep["sim"]["steps_per_s"], 1),
+        **_in_run_bound(pingpong, lockstep["sim"]),
         "graph.realtime_on_time_fraction": rates["graph.realtime_100hz_on_time_fraction"],
         "graph.latency_ms_p50": rates["graph.realtime_100hz_latency_ms_p50"],
         "graph.latency_ms_p99": rates["graph.realtime_100hz_latency_ms_p99"],

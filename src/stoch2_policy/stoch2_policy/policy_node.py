@@ -31,6 +31,7 @@ from stoch2_sim.ros_node import (
     qos_profile,
     read_parameters,
     run_node,
+    set_rt_priority,
     spin_until_signal,
 )
 
@@ -41,6 +42,7 @@ DEFAULTS = {
     "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
     "driver_node": "sim_node",  # node whose spine_mode is checked at start ('': no check)
     "driver_wait_s": 10.0,  # [s] wall wait for the driver's parameters (then a warning)
+    "rt_priority": 0,  # SCHED_FIFO priority 1-99 of the answering thread (0: normal)
 }
 SPECS = {
     "controller": I.ParamSpec("'scripted', a released policy name "
@@ -52,6 +54,8 @@ SPECS = {
     "stats_file": I.ParamSpec("write the count of commands sent here as JSON at exit"),
     "driver_node": I.ParamSpec("node whose spine_mode is checked at start ('': no check)"),
     "driver_wait_s": I.ParamSpec("[s] wall wait for the driver's parameters", 0.0, 600.0),
+    "rt_priority": I.ParamSpec("SCHED_FIFO priority of the answering thread (0: normal)",
+                               0, 99),
 }
 
 
@@ -77,6 +81,7 @@ class PolicyNode(Node):
         self.controller = make_controller(params["controller"], params["v_des"])
         check_policy_spine(self.spine_mode, self.controller)
         self.driver = (params["driver_node"], params["driver_wait_s"])
+        self.rt_priority = params["rt_priority"]
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.stats_file = params["stats_file"]
         self.pub = self.create_publisher(JointState, I.JOINT_COMMANDS.name,
@@ -175,6 +180,7 @@ def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
 
 def _spin(node: PolicyNode) -> None:
     node.check_driver()
+    set_rt_priority(node, node.rt_priority)
     spin_until_signal(node)
 
 

@@ -265,6 +265,7 @@ class SimNodeSettings:
     settle_s: float = 0.3  # [s] wall pause after discovery before publishing t = 0
     log_throttle_s: float = 1.0  # [s] at most one bad-command log line per reason per period
     stats_file: str = ""  # write loop timing and counts here as JSON at exit (empty: don't)
+    rt_priority: int = 0  # SCHED_FIFO priority 1-99 of the loop thread (0: normal scheduling)
 
 
 @dataclass(frozen=True)
@@ -296,6 +297,7 @@ SIM_PARAMETER_RANGES = {
     "closure_max_force_n": (0.0, 1e5), "duration_s": (0.0, 1e6),
     "watchdog_timeout_s": (1e-3, 3600.0), "max_command_age_s": (0.0, 10.0),
     "wait_subscribers": (0, 100), "settle_s": (0.0, 60.0), "log_throttle_s": (0.0, 3600.0),
+    "rt_priority": (0, 99),
 }
 """Valid ranges of sim_node's numeric parameters (SimConfig + SimNodeSettings)."""
 
@@ -388,6 +390,8 @@ class LoopStats:
         self.missed_slots = 0
         self.overruns = 0
         self.resume_slots: list[int] = []  # per watchdog release: slots to the command's use
+        self.sim_s = 0.0  # [s] wall time inside the simulator's step, summed
+        self.sim_steps = 0
 
     def published(self, stamp_ns: int, wall_s: float) -> None:
         """A state went out at wall time `wall_s`."""
@@ -410,6 +414,11 @@ class LoopStats:
             self.late_s.append(late_s)
         self.missed_slots += missed
         self.overruns += int(work_s > self.period_s)
+
+    def simulated(self, wall_s: float) -> None:
+        """One published step's Simulator.step took `wall_s`."""
+        self.sim_s += wall_s
+        self.sim_steps += 1
 
     def resumed(self, slots: int) -> None:
         """A command that released the watchdog was applied `slots` slots after it came."""
@@ -436,6 +445,7 @@ class LoopStats:
             "late_steps": int(np.count_nonzero(late >= 500.0 * self.period_s)),
             "overruns": self.overruns,
             "resume_slots": list(self.resume_slots),
+            "sim_step_ms_mean": 1e3 * self.sim_s / self.sim_steps if self.sim_steps else math.nan,
             "late_ms_p99": float(np.percentile(late, 99)) if len(late) else math.nan,
             "latency_ms_p50": float(np.percentile(lat, 50)) if len(lat) else math.nan,
             "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,

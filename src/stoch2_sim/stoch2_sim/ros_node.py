@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
@@ -30,6 +31,20 @@ def stamp_msg(stamp_ns: int) -> Time:
     """Stamp [ns] -> builtin_interfaces/Time."""
     sec, nanosec = I.split_stamp(stamp_ns)
     return Time(sec=sec, nanosec=nanosec)
+
+
+def set_rt_priority(node: Node, priority: int) -> None:
+    """Run the calling (spinning) thread under SCHED_FIFO at `priority` (1-99), as a motor
+    driver's control thread does; 0 leaves the scheduling alone. Threads started before
+    (the DDS ones) keep theirs. A refusal (no CAP_SYS_NICE) is logged, not fatal."""
+    if priority <= 0:
+        return
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, AttributeError) as exc:
+        node.get_logger().warning(f"rt_priority {priority} refused ({exc}): normal scheduling")
+        return
+    node.get_logger().info(f"control thread under SCHED_FIFO priority {priority}")
 
 
 def make_executor():

@@ -36,6 +36,7 @@ from stoch2_sim.ros_node import (
     qos_profile,
     read_parameters,
     run_node,
+    set_rt_priority,
     spin_until_signal,
     stamp_msg,
 )
@@ -130,7 +131,9 @@ class SimNode(Node):
         self._advance(position, velocity)
 
     def _advance(self, position: np.ndarray, velocity: np.ndarray | None) -> None:
+        t0 = time.perf_counter()
         state = self.sim.step(position, velocity)
+        self.stats.simulated(time.perf_counter() - t0)
         self.steps += 1
         self._publish(state)
         end = self.settings.duration_s
@@ -275,6 +278,7 @@ class SimNode(Node):
 
 
 def _spin(node: SimNode) -> None:
+    set_rt_priority(node, node.settings.rt_priority)
     if spin_until_signal(node, lambda: node.done, node.tick) is None:
         node.drain()
 
