@@ -34,17 +34,18 @@ def stamp_msg(stamp_ns: int) -> Time:
 
 
 def set_rt_priority(node: Node, priority: int) -> None:
-    """Run the calling (spinning) thread under SCHED_FIFO at `priority` (1-99), as a motor
-    driver's control thread does; 0 leaves the scheduling alone. Threads started before
-    (the DDS ones) keep theirs. A refusal (no CAP_SYS_NICE) is logged, not fatal."""
+    """Run every thread of this process (the spinning one and the DDS ones that deliver
+    its messages) under SCHED_FIFO at `priority` (1-99), as `chrt -f` starts a robot's
+    driver; 0 leaves the scheduling alone. A refusal (no CAP_SYS_NICE) is logged."""
     if priority <= 0:
         return
     try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        for tid in os.listdir("/proc/self/task"):
+            os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
     except (OSError, AttributeError) as exc:
         node.get_logger().warning(f"rt_priority {priority} refused ({exc}): normal scheduling")
         return
-    node.get_logger().info(f"control thread under SCHED_FIFO priority {priority}")
+    node.get_logger().info(f"threads under SCHED_FIFO priority {priority}")
 
 
 def make_executor():
