@@ -102,7 +102,8 @@ def test_policy_node_refuses_a_driver_with_another_spine_mode():
                                  "wait_subscribers:=0"), env=child_env(),
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        out = subprocess.run(_node("stoch2_policy.policy_node", "spine_mode:=active"),
+        out = subprocess.run(_node("stoch2_policy.policy_node", "spine_mode:=active",
+                                   "driver_wait_s:=50.0"),
                              env=child_env(), capture_output=True, text=True, timeout=60)
     finally:
         sim.terminate()
