@@ -54,6 +54,7 @@ class EnvConfig:
     rhythm_frequency_max_hz: float = 10.8  # [Hz] at output +1 (0 gives the geometric mean)
     rhythm_stride_min: float = 0.5  # 'rhythm': alpha-sweep scale at output -1
     rhythm_stride_max: float = 2.0  # at output +1 (0 gives the geometric mean)
+    spine_torque_limit_nm: float = 7.0  # [N m] spine motors' torque limit (SimConfig's)
 
     def __post_init__(self):
         if self.prior not in PRIORS:
@@ -124,7 +125,8 @@ class Stoch2BoundEnv(gym.Env):
 
     def _sim_config(self, seed: int) -> SimConfig:
         cfg = SimConfig(spine_mode=self.config.spine, seed=seed,
-                        start_noise_rad=self.config.start_noise_rad)
+                        start_noise_rad=self.config.start_noise_rad,
+                        spine_torque_limit_nm=self.config.spine_torque_limit_nm)
         if self.config.randomize:
             rng = np.random.default_rng(seed)
             cfg = SimConfig(**{**asdict(cfg), "friction": float(rng.uniform(0.55, 0.8)),

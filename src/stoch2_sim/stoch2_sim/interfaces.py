@@ -17,7 +17,7 @@ from typing import Literal
 import numpy as np
 
 from stoch2_sim import robot as R
-from stoch2_sim.config import SimConfig
+from stoch2_sim.config import SPINE_MODES, SimConfig, field_comments
 
 # --- frames (REP-105) ------------------------------------------------------------------
 ODOM_FRAME = "odom"  # world-fixed, z up, starts at the robot's reset position
@@ -70,7 +70,7 @@ CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", CLOCK_QOS, "sim",
 
 TOPICS = (JOINT_STATES, IMU, JOINT_COMMANDS, ODOM, CLOCK)
 TOPIC_BY_NAME = {t.name: t for t in TOPICS}
-STATE_TOPICS = (CLOCK, IMU, ODOM, JOINT_STATES)  # published every control step, in this order
+STATE_TOPICS = (IMU, JOINT_STATES, ODOM, CLOCK)  # published every control step, in this order
 
 
 def state_rate_hz(config: SimConfig = SimConfig()) -> float:
@@ -255,16 +255,60 @@ Mode = Literal["lockstep", "realtime"]
 class SimNodeSettings:
     """sim_node parameters beyond SimConfig."""
 
-    mode: Mode = "lockstep"  # lockstep: step on the command answering t; realtime: wall timer
+    mode: Mode = "lockstep"  # 'lockstep': step on the command answering t; 'realtime': wall grid
     duration_s: float = 0.0  # [s] sim time after which the node exits (0: run until stopped)
-    watchdog_timeout_s: float = WatchdogConfig().timeout_s  # [s] wall
-    watchdog_action: WatchdogAction = WatchdogConfig().action
+    watchdog_timeout_s: float = WatchdogConfig().timeout_s  # [s] wall without a good command
+    watchdog_action: WatchdogAction = WatchdogConfig().action  # 'hold' or 'damp' when tripped
     max_command_age_s: float = 0.05  # [s] realtime: oldest state a command may answer
     wait_subscribers: int = 1  # lockstep: /joint_states subscriptions before the first step
     wait_all_topics: bool = False  # lockstep: also wait for a subscriber on every state topic
     settle_s: float = 0.3  # [s] wall pause after discovery before publishing t = 0
     log_throttle_s: float = 1.0  # [s] at most one bad-command log line per reason per period
     stats_file: str = ""  # write loop timing and counts here as JSON at exit (empty: don't)
+    rt_priority: int = 0  # SCHED_FIFO priority 1-99 of the loop thread (0: normal scheduling)
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """A node parameter as `ros2 param describe` shows it, and the range it must lie in."""
+
+    description: str
+    low: float | None = None  # inclusive lower bound (None: none)
+    high: float | None = None  # inclusive upper bound (None: none)
+    dynamic: bool = False  # takes effect when set while running (else read-only)
+
+
+def check_parameter(name: str, value, spec: ParamSpec) -> None:
+    """Raise ValueError naming `name` when a numeric value lies outside the spec's range."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return
+    if (spec.low is not None and value < spec.low) or (spec.high is not None
+                                                       and value > spec.high):
+        raise ValueError(f"{name} must be in [{spec.low}, {spec.high}], got {value}")
+
+
+SIM_PARAMETER_RANGES = {
+    "physics_dt_s": (1e-4, 0.05), "control_dt_s": (1e-3, 0.1), "solver_iterations": (1, 1000),
+    "erp": (0.0, 1.0), "kp": (0.0, 1e4), "kd": (0.0, 1e3), "spine_kp": (0.0, 1e4),
+    "spine_kd": (0.0, 1e3), "torque_limit_nm": (0.0, 100.0),
+    "spine_torque_limit_nm": (0.0, 100.0), "friction": (0.0, 10.0),
+    "plane_friction": (0.0, 10.0), "rigid_spine_hold_nm": (0.0, 1e4), "seed": (0, 2**31 - 1),
+    "start_height_m": (0.05, 2.0), "start_noise_rad": (0.0, 1.0),
+    "closure_max_force_n": (0.0, 1e5), "duration_s": (0.0, 1e6),
+    "watchdog_timeout_s": (1e-3, 3600.0), "max_command_age_s": (0.0, 10.0),
+    "wait_subscribers": (0, 100), "settle_s": (0.0, 60.0), "log_throttle_s": (0.0, 3600.0),
+    "rt_priority": (0, 99),
+}
+"""Valid ranges of sim_node's numeric parameters (SimConfig + SimNodeSettings)."""
+
+
+def sim_parameter_specs() -> dict[str, ParamSpec]:
+    """Descriptors of every sim_node parameter: the field comments, ranges, all read-only
+    (the node reads them at start; a change while running would be ignored)."""
+    notes = {**field_comments(SimConfig), **field_comments(SimNodeSettings)}
+    notes["spine_mode"] = f"one of {list(SPINE_MODES)}; {notes['spine_mode']}"
+    return {name: ParamSpec(notes.get(name, ""), *SIM_PARAMETER_RANGES.get(name, (None, None)))
+            for name in parameter_defaults()}
 
 
 def parameter_defaults() -> dict:
@@ -298,8 +342,43 @@ def to_parameters(config: SimConfig, settings: SimNodeSettings = SimNodeSettings
             for k, v in out.items()}
 
 
+@dataclass
+class WallGrid:
+    """The wall-time grid of a realtime driver: slot k is due at t0_s + k * period_s.
+
+    Slot 0 is the state at t = 0. `next_slot` is the first slot not yet run; after a
+    stall, the slots between it and the current one are the missed ones.
+    """
+
+    t0_s: float  # [s] wall time of slot 0
+    period_s: float  # [s] control period
+    next_slot: int = 1
+
+    def slot(self, now_s: float) -> int:
+        """The slot whose time has come at `now_s` (the latest one due)."""
+        return math.floor((now_s - self.t0_s) / self.period_s + 1e-9)
+
+    def time_of(self, slot: int) -> float:
+        """Wall time [s] at which `slot` is due."""
+        return self.t0_s + slot * self.period_s
+
+    def take(self, now_s: float) -> tuple[int, int] | None:
+        """(slot to run now, slots missed before it), or None when none is due yet."""
+        slot = self.slot(now_s)
+        if slot < self.next_slot:
+            return None
+        missed = slot - self.next_slot
+        self.next_slot = slot + 1
+        return slot, missed
+
+
 class LoopStats:
-    """Timing of a driver loop: command latency per state, and realtime punctuality."""
+    """Timing of a driver loop: command latency per state, realtime punctuality on the grid.
+
+    A realtime step is on time when it starts within half a period of its slot; a missed
+    slot (stepped unpublished to catch up after a stall) counts as late; an overrun is a
+    step whose work took longer than a period.
+    """
 
     def __init__(self, period_s: float, keep: int = 1000):
         self.period_s = period_s
@@ -307,6 +386,12 @@ class LoopStats:
         self._keep = keep
         self.latencies_s: list[float] = []
         self.step_times_s: list[float] = []
+        self.late_s: list[float] = []  # realtime: start of each published step after its slot
+        self.missed_slots = 0
+        self.overruns = 0
+        self.resume_slots: list[int] = []  # per watchdog release: slots to the command's use
+        self.sim_s = 0.0  # [s] wall time inside the simulator's step, summed
+        self.sim_steps = 0
 
     def published(self, stamp_ns: int, wall_s: float) -> None:
         """A state went out at wall time `wall_s`."""
@@ -320,27 +405,79 @@ class LoopStats:
         if sent is not None:
             self.latencies_s.append(wall_s - sent)
 
-    def stepped(self, wall_s: float) -> None:
-        """A control step ran at `wall_s`."""
+    def stepped(self, wall_s: float, late_s: float | None = None, missed: int = 0,
+                work_s: float = 0.0) -> None:
+        """A control step started at `wall_s` (realtime: `late_s` after its slot, after
+        `missed` unpublished catch-up steps) and its work took `work_s`."""
         self.step_times_s.append(wall_s)
+        if late_s is not None:
+            self.late_s.append(late_s)
+        self.missed_slots += missed
+        self.overruns += int(work_s > self.period_s)
+
+    def simulated(self, wall_s: float) -> None:
+        """One published step's Simulator.step took `wall_s`."""
+        self.sim_s += wall_s
+        self.sim_steps += 1
+
+    def resumed(self, slots: int) -> None:
+        """A command that released the watchdog was applied `slots` slots after it came."""
+        self.resume_slots.append(int(slots))
 
     def on_time_fraction(self) -> float:
-        """Steps within half a period of their slot on the grid from the first step."""
-        t = np.asarray(self.step_times_s)
-        if len(t) < 2:
+        """Realtime slots run within half a period of their time, over all slots so far."""
+        slots = len(self.late_s) + self.missed_slots
+        if not slots:
             return math.nan
-        slots = t[0] + self.period_s * np.arange(len(t))
-        return float(np.mean(np.abs(t - slots) < 0.5 * self.period_s))
+        on_time = int(np.count_nonzero(np.asarray(self.late_s) < 0.5 * self.period_s))
+        return on_time / slots
 
     def summary(self) -> dict:
         """Figures for the stats file."""
         lat = np.asarray(self.latencies_s) * 1e3
         t = self.step_times_s
+        late = np.asarray(self.late_s) * 1e3
         return {
             "steps": len(t),
             "steps_per_s": (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 else math.nan,
             "on_time_fraction": self.on_time_fraction(),
+            "missed_slots": self.missed_slots,
+            "late_steps": int(np.count_nonzero(late >= 500.0 * self.period_s)),
+            "overruns": self.overruns,
+            "resume_slots": list(self.resume_slots),
+            "sim_step_ms_mean": 1e3 * self.sim_s / self.sim_steps if self.sim_steps else math.nan,
+            "late_ms_p99": float(np.percentile(late, 99)) if len(late) else math.nan,
             "latency_ms_p50": float(np.percentile(lat, 50)) if len(lat) else math.nan,
             "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,
             "commands_timed": len(lat),
         }
+
+
+class StampPairer:
+    """Pairs the /joint_states and /imu/data messages of one state by stamp, keeping at
+    most `keep` unmatched messages per topic (a topic that stops cannot fill memory)."""
+
+    def __init__(self, keep: int = 100):
+        self.keep = keep
+        self._waiting: tuple[dict, dict] = ({}, {})
+        self.dropped = 0  # unmatched messages given up (evicted or older than a pair)
+
+    def add(self, which: int, stamp_ns: int, msg) -> tuple | None:
+        """Message of topic `which` (0: joints, 1: IMU); (joints, imu) once both are in."""
+        mine, other = self._waiting[which], self._waiting[1 - which]
+        mine[stamp_ns] = msg
+        if stamp_ns not in other:
+            if len(mine) > self.keep:
+                mine.pop(next(iter(mine)))  # the oldest to arrive
+                self.dropped += 1
+            return None
+        pair = (mine.pop(stamp_ns), other.pop(stamp_ns))
+        for store in self._waiting:
+            for old in [k for k in store if k < stamp_ns]:
+                del store[old]
+                self.dropped += 1
+        return pair if which == 0 else pair[::-1]
+
+    def waiting(self) -> int:
+        """Unmatched messages held."""
+        return sum(len(store) for store in self._waiting)

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
 import rclpy
 from builtin_interfaces.msg import Time
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import SingleThreadedExecutor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -31,8 +33,35 @@ def stamp_msg(stamp_ns: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
-def spin_until_signal(node: Node, done=lambda: False) -> int | None:
+def set_rt_priority(node: Node, priority: int) -> None:
+    """Run every thread of this process (the spinning one and the DDS ones that deliver
+    its messages) under SCHED_FIFO at `priority` (1-99), as `chrt -f` starts a robot's
+    driver; 0 leaves the scheduling alone. A refusal (no CAP_SYS_NICE) is logged."""
+    if priority <= 0:
+        return
+    try:
+        for tid in os.listdir("/proc/self/task"):
+            os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, AttributeError) as exc:
+        node.get_logger().warning(f"rt_priority {priority} refused ({exc}): normal scheduling")
+        return
+    node.get_logger().info(f"threads under SCHED_FIFO priority {priority}")
+
+
+def make_executor():
+    """The executor every node spins: rclpy's EventsExecutor (C++ event queue).
+
+    The profile of the lockstep graph (py-spy, docs/interfaces.md) had each process
+    spending about a fifth of its CPU rebuilding the SingleThreadedExecutor's wait set
+    for every message; the events executor dispatches a message without it (lockstep
+    290 -> 440 steps/s measured here)."""
+    return EventsExecutor()
+
+
+def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int | None:
     """Spin until SIGINT/SIGTERM or done(); returns the signal number, if any.
+
+    tick() runs between callbacks and returns how long [s] the next wait may last.
 
     Call after rclpy.init(signal_handler_options=SignalHandlerOptions.NO), so that a
     signal never lands inside a callback and the node can finish cleanly.
@@ -40,11 +69,11 @@ def spin_until_signal(node: Node, done=lambda: False) -> int | None:
     caught: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: caught.append(signum))
-    executor = SingleThreadedExecutor()  # one executor, not one per spin_once call
+    executor = make_executor()
     executor.add_node(node)
     try:
         while not caught and not done() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.05)
+            executor.spin_once(timeout_sec=tick())
     finally:
         executor.remove_node(node)
         executor.shutdown()
@@ -59,12 +88,38 @@ def log_final(node: Node, text: str) -> None:
         print(f"[{node.get_name()}] {text}", file=sys.stderr)
 
 
-def read_parameters(node: Node, defaults: dict) -> dict:
-    """Declare `defaults` as parameters (ints accepted for floats) and read them back."""
-    loose = ParameterDescriptor(dynamic_typing=True)
+def descriptor(spec: I.ParamSpec | None) -> ParameterDescriptor:
+    """The rclpy descriptor of a parameter: description, range, read-only unless dynamic.
+
+    dynamic_typing stays on so that YAML ints are accepted for floats; ranges are checked
+    by interfaces.check_parameter (rclpy skips them for an int given to a float)."""
+    spec = spec or I.ParamSpec("")
+    out = ParameterDescriptor(dynamic_typing=True, description=spec.description,
+                              read_only=not spec.dynamic)
+    if spec.low is not None and spec.high is not None:
+        if isinstance(spec.low, int) and isinstance(spec.high, int):
+            out.integer_range = [IntegerRange(from_value=spec.low, to_value=spec.high)]
+        else:
+            out.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                           to_value=float(spec.high))]
+    return out
+
+
+def read_parameters(node: Node, defaults: dict,
+                    specs: dict[str, I.ParamSpec] | None = None) -> dict:
+    """Declare `defaults` as parameters (ints accepted for floats) and read them back.
+
+    A value outside its spec's range raises ValueError naming the parameter."""
+    specs = specs or {}
     for name, value in defaults.items():
-        node.declare_parameter(name, value, loose)
+        try:
+            node.declare_parameter(name, value, descriptor(specs.get(name)))
+        except InvalidParameterValueException as exc:
+            raise ValueError(f"{name}: {exc}") from exc
     values = {name: node.get_parameter(name).value for name in defaults}
+    for name, value in values.items():
+        if name in specs:
+            I.check_parameter(name, value, specs[name])
     return {name: float(v) if isinstance(defaults[name], float) and isinstance(v, int) else v
             for name, v in values.items()}
 
