@@ -180,7 +180,11 @@ def _pingpong(count: int = 3000) -> float:
                              timeout=120)
     finally:
         echo.terminate()
-        echo.wait(timeout=10)
+        try:
+            echo.wait(timeout=10)
+        except subprocess.TimeoutExpired:  # never leave the echo spinning on a core
+            echo.kill()
+            echo.wait(timeout=10)
     return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
 
 
