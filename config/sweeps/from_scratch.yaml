@@ -4,7 +4,7 @@ out: runs/sweeps/from_scratch
 settings:
   prior: none
   v_des: 2.0
-  steps: 1500000
+  steps: 600000
   envs: 1
   ppo.init_log_std: -0.5   # no prior to explore around: wider noise than the residual's -1.0
 grid:
