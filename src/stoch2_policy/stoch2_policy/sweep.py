@@ -158,6 +158,13 @@ def start_ray(address: str | None, cpus: int, home: Path):
             os.environ["HOME"] = saved
 
 
+def ray_home() -> Path:
+    """HOME of the local Ray head: one per user, so that every sweep (also several in one
+    process, which share Ray's authentication token) finds the same token there."""
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return cache / "stoch2" / "ray_home"
+
+
 def check_cpus(runs: list[Run], available: float, where: str) -> None:
     """SettingError naming the run and its `envs` if one asks for more CPUs than exist."""
     for run in runs:
@@ -252,7 +259,7 @@ def _ray_for(runs: list[Run], out: Path, address: str | None, cpus: int):
     import ray
 
     t0 = time.time()
-    start_ray(address, cpus, out / ".ray_home")
+    start_ray(address, cpus, ray_home())
     if address:
         try:
             check_cpus(runs, ray.cluster_resources().get("CPU", 0), f"the cluster at {address}")
