@@ -91,3 +91,11 @@ def test_feet_from_kinematics_match_the_simulator():
         worst = max(worst, np.abs(feet - sim.foot_positions_world()).max())
     sim.close()
     assert worst < 0.002
+
+
+def test_yaw_drift_by_hand_unwraps_past_180():
+    # yaw 0 -> 170 -> 190 degrees (a quaternion about z: (0, 0, sin(y/2), cos(y/2)))
+    yaw = np.radians([0.0, 170.0, 190.0])
+    quats = np.stack([np.zeros(3), np.zeros(3), np.sin(yaw / 2), np.cos(yaw / 2)], axis=1)
+    assert M.yaw_drift_deg(quats) == pytest.approx(190.0)
+    assert M.yaw_drift_deg(quats[::-1]) == pytest.approx(-190.0)

@@ -141,3 +141,12 @@ def percentile_abs(values: np.ndarray, q: float) -> float:
 def fraction_at_limit(values: np.ndarray, limit: float, tolerance: float = 0.02) -> float:
     """Share of samples whose magnitude is within `tolerance` (relative) of `limit`."""
     return float(np.mean(np.abs(values) >= (1.0 - tolerance) * limit))
+
+
+def yaw_drift_deg(orientation_xyzw: np.ndarray) -> float:
+    """Heading at the end minus the heading at the start [deg], unwrapped (so a full turn
+    reads 360, not 0); the heading is the body's yaw from its IMU quaternions."""
+    from stoch2_sim.geometry import quat_to_rpy
+
+    yaw = np.unwrap(quat_to_rpy(orientation_xyzw)[:, 2])
+    return float(np.degrees(yaw[-1] - yaw[0]))

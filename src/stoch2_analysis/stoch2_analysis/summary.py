@@ -17,7 +17,8 @@ from stoch2_sim import robot as R
 METRIC_KEYS = ("mean_speed_mps", "distance_m", "froude", "body_lengths_per_s", "cot",
                "stride_length_m", "stride_frequency_hz", "pair_phase_lag_deg",
                "com_height_m", "peak_leg_torque_nm", "rms_leg_torque_nm",
-               "p95_leg_torque_nm", "leg_torque_at_limit_fraction", "spine_work_share")
+               "p95_leg_torque_nm", "leg_torque_at_limit_fraction", "spine_work_share",
+               "yaw_drift_deg")
 
 
 def summarize(trace: Trace) -> dict:
@@ -56,6 +57,8 @@ def summarize(trace: Trace) -> dict:
         out["p95_leg_torque_nm"] = M.percentile_abs(trace.effort[:, legs], 95.0)
         out["leg_torque_at_limit_fraction"] = M.fraction_at_limit(trace.effort[:, legs],
                                                                   R.TORQUE_LIMIT_NM)
+    if trace.orientation is not None and len(t) > 1:
+        out["yaw_drift_deg"] = M.yaw_drift_deg(trace.orientation)
     out["fell"] = trace.fell
     return out
 
