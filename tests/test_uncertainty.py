@@ -64,3 +64,18 @@ def test_resampling_draws_whole_policies():
         # two policies drawn with replacement: a twice (4 trials), b twice (2) or one each (3)
         assert len(drawn) in (2, 3, 4)
         assert {t["policy"] for t in drawn} <= {"a", "b"}
+
+
+def test_study_compare_only_writes_intervals_from_results(tmp_path):
+    import json
+
+    from stoch2_analysis.study import main
+
+    results = _results([1.0, 1.1, 0.9], [2.0, 2.1, 1.9])
+    (tmp_path / "results.json").write_text(json.dumps(
+        {m: {str(v): e for v, e in bs.items()} for m, bs in results.items()}))
+    assert main(["--compare-only", "--out", str(tmp_path)]) == 0
+    claims = json.loads((tmp_path / "comparison.json").read_text())["intervals"]
+    assert claims["cot_ratio_rigid_to_spine"]["verdict"] == "agrees"
+    assert "| rigid CoT / spine CoT | 2  |" in (tmp_path / "claims.md").read_text()
+    assert main(["--compare-only", "--out", str(tmp_path / "none")]) == 2

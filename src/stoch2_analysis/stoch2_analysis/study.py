@@ -259,7 +259,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("runs/study"))
     ap.add_argument("--rebuild", action="store_true",
                     help="no new runs: re-analyse the bags already under --out")
+    ap.add_argument("--compare-only", action="store_true",
+                    help="no runs, no bags: the claims and their intervals from OUT/results.json")
     a = ap.parse_args(argv)
+    if a.compare_only:
+        return _compare_only(a.out)
     overrides = {m: a.controller for m in d.models} if a.controller else {}
     config = StudyConfig(speeds=tuple(a.speeds), trials=a.trials, seconds=a.seconds,
                          overrides=overrides,
@@ -273,6 +277,21 @@ def main(argv: list[str] | None = None) -> int:
     else:
         run_study(config, a.out)
     print(f"wrote {a.out / 'table.md'}")
+    return 0
+
+
+def _compare_only(out: Path) -> int:
+    """Rewrite OUT/comparison.json and OUT/claims.md from OUT/results.json."""
+    try:
+        raw = json.loads((out / "results.json").read_text())
+    except (OSError, ValueError) as exc:
+        print(f"error: {out / 'results.json'}: {exc}", file=sys.stderr)
+        return 2
+    results = {m: {float(v): e for v, e in bs.items()} for m, bs in raw.items()}
+    ours = compare(results)
+    (out / "comparison.json").write_text(json.dumps(ours, indent=2, default=str) + "\n")
+    (out / "claims.md").write_text("\n".join(comparison_rows(ours)) + "\n")
+    print("\n".join(interval_rows(ours.get("intervals", {}))))
     return 0
 
 
