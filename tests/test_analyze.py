@@ -6,8 +6,8 @@ import pytest
 from rclpy.serialization import serialize_message
 
 from stoch2_analysis import analyze
+from stoch2_analysis.bag_writer import BagWriter
 from stoch2_analysis.evaluate import EvalConfig
-from stoch2_analysis.recorder import BagWriter
 from stoch2_analysis.summary import summarize
 from stoch2_analysis.trace import TraceRecorder
 from stoch2_policy import observation

@@ -11,9 +11,9 @@ import yaml
 from mcap.reader import make_reader
 
 from stoch2_analysis import bringup
-from stoch2_analysis.bag import read_trace
+from stoch2_analysis.bag_reader import read_bag
 from stoch2_analysis.evaluate import EvalConfig, run_trial, summarize
-from stoch2_analysis.recorder import read_bag
+from stoch2_analysis.trace import read_trace
 from stoch2_policy.controllers import make_controller
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R

@@ -9,7 +9,8 @@ import time
 import pytest
 from rclpy.serialization import serialize_message
 
-from stoch2_analysis.recorder import BagWriter, read_raw
+from stoch2_analysis.bag_reader import read_raw
+from stoch2_analysis.bag_writer import BagWriter
 from stoch2_analysis.replay import ReplayConfig, schedule
 from stoch2_sim import interfaces as I
 from stoch2_sim.sim_node import imu_msg, joint_state_msg, odom_msg, stamp_msg

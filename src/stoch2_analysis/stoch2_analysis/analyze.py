@@ -19,10 +19,10 @@ from pathlib import Path
 
 import yaml
 
-from stoch2_analysis.bag import read_trace
-from stoch2_analysis.recorder import BagError, TruncatedBagWarning
+from stoch2_analysis.bag_reader import BagError, TruncatedBagWarning
 from stoch2_analysis.report import write_report
 from stoch2_analysis.summary import summarize
+from stoch2_analysis.trace import read_trace
 
 SETTINGS_FILE = "stoch2_params.yaml"
 """ros__parameters of the run, saved next to its MCAP file by the bring-up."""

@@ -136,9 +136,9 @@ def _pingpong(count: int = 3000) -> float:
 
 def _graph_run(mode: str, seconds: float, folder: Path) -> dict:
     """Sim, policy (scripted) and recorder for `seconds`; the nodes' stats and the bag."""
+    from stoch2_analysis.bag_reader import read_raw
     from stoch2_analysis.demo import run_graph
     from stoch2_analysis.evaluate import EvalConfig
-    from stoch2_analysis.recorder import read_raw
 
     overrides = {"sim_node": {"mode": mode, "watchdog_timeout_s": 30.0,
                               "stats_file": str(folder / "sim_stats.json")},
@@ -155,8 +155,8 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0) -> dict:
     """Round trip, lockstep and realtime loops of the node graph, and the recorder."""
     import tempfile
 
-    from stoch2_analysis.bag import read_trace
     from stoch2_analysis.summary import summarize
+    from stoch2_analysis.trace import read_trace
 
     folder = Path(tempfile.mkdtemp(prefix="stoch2-bench-"))
     pingpong = _pingpong()

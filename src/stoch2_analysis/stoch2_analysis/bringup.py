@@ -153,8 +153,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     codes = run(config)
     print(f"bringup: exit codes {codes}")
-    from stoch2_analysis.bag import main as bag_main
-    from stoch2_analysis.recorder import read_bag
+    from stoch2_analysis.bag_reader import read_bag
+    from stoch2_analysis.trace import main as bag_main
 
     counts = {topic: len(items) for topic, items in read_bag(config.out).items()}
     print(f"bringup: bag {config.out}: {counts}")

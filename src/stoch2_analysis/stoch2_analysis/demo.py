@@ -18,13 +18,12 @@ import yaml
 
 from stoch2_analysis import bringup
 from stoch2_analysis.analyze import SETTINGS_FILE
-from stoch2_analysis.bag import read_trace
+from stoch2_analysis.bag_reader import read_bag
 from stoch2_analysis.evaluate import EvalConfig
-from stoch2_analysis.recorder import read_bag
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import write_report
 from stoch2_analysis.summary import aggregate, format_summary, summarize
-from stoch2_analysis.trace import Trace
+from stoch2_analysis.trace import Trace, read_trace
 from stoch2_sim import interfaces as I
 
 DEFAULT_CONTROLLER = "spine"

@@ -1,4 +1,4 @@
-"""recorder_node: records topics into a rosbag2-layout MCAP bag (stoch2_analysis.recorder).
+"""recorder_node: records topics into a rosbag2-layout MCAP bag (stoch2_analysis.bag_writer).
 
     ros2 run stoch2_analysis recorder_node --ros-args -p out:=runs/latest/bag
 
@@ -13,7 +13,7 @@ import sys
 
 from rclpy.node import Node
 
-from stoch2_analysis.recorder import BagWriter
+from stoch2_analysis.bag_writer import BagWriter
 from stoch2_sim import interfaces as I
 from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
 

@@ -14,7 +14,7 @@ import time
 import rclpy
 from rclpy.node import Node
 
-from stoch2_analysis.recorder import read_raw
+from stoch2_analysis.bag_reader import read_raw
 from stoch2_analysis.replay import ReplayConfig, schedule
 from stoch2_sim import interfaces as I
 from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node

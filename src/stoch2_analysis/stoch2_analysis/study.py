@@ -22,12 +22,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from stoch2_analysis.bag import read_trace
 from stoch2_analysis.demo import run_graph
 from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
 from stoch2_analysis.summary import summarize
+from stoch2_analysis.trace import read_trace
 from stoch2_policy.controllers import policy_path
 
 TABLE_KEYS = ("mean_speed_mps", "cot", "stride_length_m", "stride_frequency_hz",

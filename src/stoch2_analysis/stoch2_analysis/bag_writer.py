@@ -1,36 +1,28 @@
-"""Bags in the rosbag2 MCAP layout, written and read without rclpy.
+"""Writing bags in the rosbag2 MCAP layout through the mcap library (no rclpy).
 
 A bag is a directory holding metadata.yaml and <name>_0.mcap (profile 'ros2', ros2msg
 schemas with their dependencies, 'cdr' messages, zstd chunks, offered_qos_profiles in
 the channel metadata), as `ros2 bag record -s mcap` writes it. BagWriter takes serialized
-CDR bytes (a raw subscription's payload); read_bag decodes with mcap_ros2 and keeps
-everything but the last chunk of a file cut short by a killed recorder.
+CDR bytes (a raw subscription's payload). Written here, because the library does not do
+them: the ros2msg schema text (a .msg file and its dependencies) and metadata.yaml.
+Reading is stoch2_analysis.bag_reader.
 """
 
 from __future__ import annotations
 
-import io
 import os
 import re
-import struct
 import sys
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
 import yaml
-from mcap.exceptions import EndOfFile, McapError
-from mcap.opcode import Opcode
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 from mcap_ros2 import __version__ as MCAP_ROS2_VERSION
-from mcap_ros2.decoder import DecoderFactory
 
 from stoch2_sim import interfaces as I
 
-MAGIC = b"\x89MCAP0\r\n"
 SEPARATOR = "=" * 80
 PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
               "int32", "uint32", "int64", "uint64", "string", "wstring"}
@@ -40,10 +32,6 @@ BAG_VERSION = 9  # rosbag2 metadata version of ROS 2 Jazzy
 
 class BagError(ValueError):
     """A bag that cannot be written or read, naming the file and the reason."""
-
-
-class TruncatedBagWarning(UserWarning):
-    """A bag file that ends early (killed recorder); the complete part was read."""
 
 
 # --- message definitions ---------------------------------------------------------------
@@ -201,123 +189,3 @@ class BagWriter:
 
     def __exit__(self, *exc) -> None:
         self.finish()
-
-
-# --- reading ---------------------------------------------------------------------------
-def _complete_prefix(data: bytes, name: str) -> tuple[int, str | None]:
-    """Length of the data that holds whole records, and a note on what was cut off."""
-    if len(data) < len(MAGIC) or data[:len(MAGIC)] != MAGIC:
-        raise BagError(f"{name}: not an MCAP file (bad magic {data[:8]!r})")
-    pos = len(MAGIC)
-    while pos + 9 <= len(data):
-        opcode, length = struct.unpack_from("<BQ", data, pos)
-        end = pos + 9 + length
-        if end > len(data):
-            return pos, _lost_note(data, pos, opcode, length)
-        if opcode == Opcode.FOOTER:
-            return end, None
-        pos = end
-    if pos == len(data):
-        return pos, "no summary section (never finished), every written chunk is complete"
-    return pos, f"lost {len(data) - pos} bytes of a record header at the end"
-
-
-def _lost_note(data: bytes, pos: int, opcode: int, length: int) -> str:
-    kept = len(data) - pos - 9
-    if opcode == Opcode.CHUNK and kept >= 16:
-        t0, t1 = struct.unpack_from("<QQ", data, pos + 9)
-        return (f"lost the last chunk ({kept} of its {length} bytes were written; messages "
-                f"logged {t0 * 1e-9:.3f} s to {t1 * 1e-9:.3f} s)")
-    return f"lost the last record (opcode {opcode:#x}, {kept} of {length} bytes written)"
-
-
-def _records(data: bytes, name: str):
-    end, note = _complete_prefix(data, name)
-    if note is not None:
-        warnings.warn(f"{name}: truncated (killed recorder?): {note}", TruncatedBagWarning,
-                      stacklevel=3)
-    reader = StreamReader(io.BytesIO(data[len(MAGIC):end]), skip_magic=True)
-    try:
-        yield from reader.records
-    except EndOfFile:
-        return
-    except McapError as exc:
-        raise BagError(f"{name}: corrupt MCAP data ({exc})") from exc
-
-
-def read_mcap(source: str | Path | BinaryIO, name: str | None = None) -> dict[str, list]:
-    """One MCAP file or stream -> {topic: [(log_time_ns, decoded message), ...]}."""
-    if isinstance(source, str | Path):
-        name = name or str(source)
-        data = Path(source).read_bytes()
-    else:
-        name = name or getattr(source, "name", "<stream>")
-        data = source.read()
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    factory, out = DecoderFactory(), {}
-    for record in _records(data, name):
-        if isinstance(record, Schema):
-            schemas[record.id] = record
-        elif isinstance(record, Channel):
-            channels[record.id] = record
-            out.setdefault(record.topic, [])
-        elif isinstance(record, Message):
-            channel = channels[record.channel_id]
-            decode = factory.decoder_for(channel.message_encoding,
-                                         schemas.get(channel.schema_id))
-            if decode is None:
-                raise BagError(f"{name}: topic {channel.topic} is not ROS 2 CDR")
-            out[channel.topic].append((record.log_time, decode(record.data)))
-    return out
-
-
-def read_raw(source: str | Path) -> tuple[dict[str, str], list[tuple[int, str, bytes]]]:
-    """A bag -> ({topic: message type}, [(log_time_ns, topic, CDR bytes)] in log-time order).
-
-    No decoding: what a replay republishes byte for byte.
-    """
-    types: dict[str, str] = {}
-    messages: list[tuple[int, str, bytes]] = []
-    for f in bag_files(source):
-        schemas: dict[int, Schema] = {}
-        channels: dict[int, Channel] = {}
-        for record in _records(Path(f).read_bytes(), str(f)):
-            if isinstance(record, Schema):
-                schemas[record.id] = record
-            elif isinstance(record, Channel):
-                channels[record.id] = record
-                types[record.topic] = schemas[record.schema_id].name
-            elif isinstance(record, Message):
-                messages.append((record.log_time, channels[record.channel_id].topic,
-                                 bytes(record.data)))
-    messages.sort(key=lambda m: m[0])
-    return types, messages
-
-
-def bag_files(path: str | Path) -> list[Path]:
-    """The MCAP files of a bag directory (from metadata.yaml, else *.mcap) or a file itself."""
-    path = Path(path)
-    if path.is_file():
-        return [path]
-    if not path.is_dir():
-        raise BagError(f"{path}: no such bag")
-    meta = path / METADATA_FILE
-    if meta.is_file():
-        info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
-        return [path / p for p in info["relative_file_paths"]]
-    files = sorted(path.glob("*.mcap"))
-    if not files:
-        raise BagError(f"{path}: neither {METADATA_FILE} nor an .mcap file")
-    return files
-
-
-def read_bag(source: str | Path | BinaryIO) -> dict[str, list]:
-    """A bag directory, MCAP file or stream -> {topic: [(log_time_ns, message), ...]}."""
-    if not isinstance(source, str | Path):
-        return read_mcap(source)
-    out: dict[str, list] = {}
-    for f in bag_files(source):
-        for topic, items in read_mcap(f).items():
-            out.setdefault(topic, []).extend(items)
-    return out

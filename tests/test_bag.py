@@ -11,14 +11,9 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
-from stoch2_analysis.bag import trace_from_messages
-from stoch2_analysis.recorder import (
-    BagError,
-    BagWriter,
-    TruncatedBagWarning,
-    message_definition,
-    read_bag,
-)
+from stoch2_analysis.bag_reader import BagError, TruncatedBagWarning, read_bag
+from stoch2_analysis.bag_writer import BagWriter, message_definition
+from stoch2_analysis.trace import trace_from_messages
 from stoch2_sim import robot as R
 
 
@@ -155,3 +150,26 @@ def test_message_definition_lists_each_dependency_once():
     assert text.count("MSG: std_msgs/Header") == 1
     assert text.count("MSG: geometry_msgs/Vector3") == 1
     assert text.startswith("# This is a message to hold data from an IMU")
+
+
+def test_damaged_chunk_of_a_finished_file_is_an_error_naming_the_file(tmp_path):
+    out = tmp_path / "bag"
+    write(out)
+    path = out / "bag_0.mcap"
+    data = bytearray(path.read_bytes())
+    first = min(make_reader(io.BytesIO(bytes(data))).get_summary().chunk_indexes,
+                key=lambda c: c.chunk_start_offset)
+    start = first.chunk_start_offset + 80  # inside the compressed records
+    data[start:start + 64] = b"\xff" * 64
+    path.write_bytes(bytes(data))
+    with pytest.raises(BagError, match=r"bag_0\.mcap: corrupt MCAP data"):
+        read_bag(out)
+
+
+def test_reads_only_the_topics_asked_for_and_lists_every_channel():
+    buf = io.BytesIO()
+    write(buf, n=10)
+    buf.seek(0)
+    assert {k: len(v) for k, v in read_bag(buf, topics=["/odom"]).items()} == {"/odom": 10}
+    buf.seek(0)
+    assert list(read_bag(buf)) == ["/joint_states", "/odom"]  # in registration order
