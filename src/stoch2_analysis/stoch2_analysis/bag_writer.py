@@ -10,6 +10,8 @@ Reading is stoch2_analysis.bag_reader.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
 import re
 import sys
@@ -18,8 +20,8 @@ from pathlib import Path
 from typing import BinaryIO
 
 import yaml
+from mcap import __version__ as MCAP_VERSION
 from mcap.writer import CompressionType, Writer
-from mcap_ros2 import __version__ as MCAP_ROS2_VERSION
 
 from stoch2_sim import interfaces as I
 
@@ -34,7 +36,17 @@ class BagError(ValueError):
     """A bag that cannot be written or read, naming the file and the reason."""
 
 
+class BagWriteError(BagError):
+    """Writing a bag failed (no space, a file-size limit, a removed folder); it was closed."""
+
+
 # --- message definitions ---------------------------------------------------------------
+def _msg_text(pkg: str, name: str, known: dict[str, str]) -> str:
+    if f"{pkg}/msg/{name}" in known:
+        return known[f"{pkg}/msg/{name}"]
+    return _msg_file(pkg, name).read_text()
+
+
 def _msg_file(pkg: str, name: str) -> Path:
     prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
     for prefix in [*prefixes, sys.prefix]:
@@ -60,13 +72,16 @@ def _dependencies(pkg: str, text: str) -> list[tuple[str, str]]:
     return out
 
 
-def message_definition(msg_type: str) -> str:
-    """Concatenated ros2msg definition of 'pkg/msg/Type' and its dependencies (rosbag2)."""
+def message_definition(msg_type: str, known: dict[str, str] | None = None) -> str:
+    """Concatenated ros2msg definition of 'pkg/msg/Type' and its dependencies (rosbag2).
+
+    known: .msg texts by 'pkg/msg/Type' for packages that are not installed.
+    """
     pkg, _, name = msg_type.split("/")
     texts, seen, todo = [], {(pkg, name)}, [(pkg, name)]
     while todo:
         dep_pkg, dep = todo.pop(0)
-        text = _msg_file(dep_pkg, dep).read_text()
+        text = _msg_text(dep_pkg, dep, known or {})
         texts.append(text if not texts else f"{SEPARATOR}\nMSG: {dep_pkg}/{dep}\n{text}")
         for item in _dependencies(dep_pkg, text):
             if item not in seen:
@@ -79,59 +94,117 @@ def message_definition(msg_type: str) -> str:
 @dataclass
 class _TopicInfo:
     msg_type: str
-    qos: I.QosSpec
+    qos_yaml: str  # offered_qos_profiles
     channel_id: int
     count: int = 0
+
+
+class _File:
+    """An unbuffered bag file that writes every byte or raises, and knows its length."""
+
+    def __init__(self, path: Path):
+        self.raw = open(path, "wb", buffering=0)  # noqa: SIM115
+        self.position = 0  # [bytes] written so far
+
+    def write(self, data) -> int:
+        view = memoryview(data).cast("B")
+        while view:
+            view = view[self.raw.write(view):]
+        self.position += len(data)
+        return len(data)
+
+    def tell(self) -> int:
+        return self.position
+
+    def flush(self) -> None:
+        """Nothing is buffered here."""
+
+    def removed(self) -> bool:
+        """True when the file was deleted (its folder removed) while open."""
+        return os.fstat(self.raw.fileno()).st_nlink == 0
+
+    def cut(self, length: int) -> None:
+        """Drop everything after `length` bytes and close."""
+        try:
+            os.ftruncate(self.raw.fileno(), length)
+        finally:
+            self.raw.close()
 
 
 class BagWriter:
     """Writes serialized messages into a rosbag2-layout MCAP bag (a directory or a stream).
 
     With a directory path, finish() also writes metadata.yaml; with a binary stream only
-    the MCAP data goes there (the stream is not closed).
+    the MCAP data goes there (the stream is not closed). The first failed write (no space,
+    a file-size limit, a removed folder) raises BagWriteError once: the file is cut back to
+    its last whole record and closed, so it reads back up to there, and later messages are
+    dropped (counted in `dropped`).
     """
 
     def __init__(self, out: str | Path | BinaryIO, chunk_size: int = 1 << 20,
                  compression: str = "zstd"):
-        self.path: Path | None = None
-        if isinstance(out, str | Path):
-            self.path = Path(out)
-            if self.path.exists() and any(self.path.iterdir()):
-                raise BagError(f"bag directory {self.path} exists and is not empty")
-            self.path.mkdir(parents=True, exist_ok=True)
-            self.file_name = f"{self.path.name}_0.mcap"
-            self._stream: BinaryIO = open(self.path / self.file_name, "wb")  # noqa: SIM115
-        else:
-            self.file_name = None
-            self._stream = out
         kinds = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
         if compression not in kinds:
             raise BagError(f"compression must be 'zstd' or 'lz4', got {compression!r}")
+        self.path: Path | None = None
+        self.file_name: str | None = None
+        self._file: _File | None = None
+        self._stream = out if not isinstance(out, str | Path) else self._open(Path(out))
         self._mcap = Writer(self._stream, chunk_size=chunk_size, compression=kinds[compression])
-        self._mcap.start(profile="ros2", library=f"stoch2_analysis mcap-ros2-support/"
-                                                 f"{MCAP_ROS2_VERSION}")
         self.compression = compression
         self.topics: dict[str, _TopicInfo] = {}
-        self._schemas: dict[str, int] = {}
+        self._schemas: dict[tuple[str, str], int] = {}
         self.first_ns: int | None = None  # [ns] earliest log time
         self.last_ns: int | None = None  # [ns] latest log time
         self.finished = False
+        self.error: str | None = None  # what made writing fail
+        self.dropped = 0  # messages given after a failure
+        self._durable = (0, {})  # (file length, counts per topic) at the last whole record
+        self._guarded(self._mcap.start, profile="ros2",
+                      library=f"stoch2_analysis mcap/{MCAP_VERSION}")
 
-    def add_topic(self, topic: str, msg_type: str, qos: I.QosSpec = I.STATE_QOS) -> None:
-        """Register a topic (a channel with its schema and offered QoS); idempotent."""
+    def _open(self, path: Path) -> _File:
+        self.path = path
+        if path.exists() and any(path.iterdir()):
+            raise BagError(f"bag directory {path} exists and is not empty")
+        self.file_name = f"{path.name}_0.mcap"
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+            self._file = _File(path / self.file_name)
+        except OSError as exc:
+            raise BagError(f"bag {path}: cannot create it: {exc.strerror or exc}") from exc
+        return self._file
+
+    def add_topic(self, topic: str, msg_type: str, qos: I.QosSpec = I.STATE_QOS,
+                  definition: str | None = None) -> None:
+        """Register a topic (a channel with its schema and offered QoS); idempotent.
+
+        definition: the ros2msg text when msg_type's .msg files are not installed.
+        """
+        if topic not in self.topics:
+            self.add_channel(topic, msg_type, definition or message_definition(msg_type),
+                             I.qos_yaml(qos))
+
+    def add_channel(self, topic: str, msg_type: str, definition: str, qos_yaml: str) -> None:
+        """Register a topic from its schema text and offered_qos_profiles (copying a bag)."""
         if topic in self.topics:
             return
-        if msg_type not in self._schemas:
-            self._schemas[msg_type] = self._mcap.register_schema(
-                msg_type, "ros2msg", message_definition(msg_type).encode())
-        metadata = {"offered_qos_profiles": I.qos_yaml(qos)}
-        cid = self._mcap.register_channel(topic, "cdr", self._schemas[msg_type], metadata)
-        self.topics[topic] = _TopicInfo(msg_type, qos, cid)
+        key = (msg_type, definition)
+        if key not in self._schemas:
+            self._schemas[key] = self._guarded(self._mcap.register_schema, msg_type,
+                                               "ros2msg", definition.encode())
+        cid = self._guarded(self._mcap.register_channel, topic, "cdr", self._schemas[key],
+                            {"offered_qos_profiles": qos_yaml})
+        self.topics[topic] = _TopicInfo(msg_type, qos_yaml, cid)
 
-    def write(self, topic: str, data: bytes, log_time_ns: int) -> None:
+    def write(self, topic: str, data: bytes, log_time_ns: int,
+              publish_time_ns: int | None = None) -> None:
         """Append one serialized (CDR) message; contract topics register themselves."""
         if self.finished:
             raise BagError("bag writer: write() after finish()")
+        if self.error is not None:
+            self.dropped += 1
+            return
         if topic not in self.topics:
             if topic not in I.TOPIC_BY_NAME:
                 raise BagError(f"bag writer: topic {topic} is not registered (add_topic)")
@@ -142,37 +215,87 @@ class BagWriter:
         self.first_ns = min(self.first_ns if self.first_ns is not None else log_time_ns,
                             log_time_ns)
         self.last_ns = max(self.last_ns or 0, log_time_ns)
-        self._mcap.add_message(info.channel_id, log_time_ns, bytes(data), log_time_ns,
-                               sequence=info.count)
+        publish = log_time_ns if publish_time_ns is None else publish_time_ns
+        self._guarded(self._mcap.add_message, info.channel_id, log_time_ns, bytes(data),
+                      publish, sequence=info.count)
 
     def flush(self) -> None:
-        """Close the chunk in progress and flush it to the file (what a kill keeps)."""
-        if not self.finished:
-            self._mcap.flush()
+        """Close the chunk in progress and write it to the file (what a kill keeps)."""
+        if self.finished or self.error is not None:
+            return
+        self._guarded(self._mcap.flush)
+        if self._file is not None and self._file.removed():
+            gone = FileNotFoundError(errno.ENOENT, "the file was deleted (folder removed?)")
+            raise self._failure(gone, what=self.file_name) from gone
+
+    def _guarded(self, call, *args, **kwargs):
+        """Run one mcap writer call; a failed write closes the bag (BagWriteError)."""
+        before = self._file.position if self._file is not None else 0
+        try:
+            result = call(*args, **kwargs)
+        except OSError as exc:
+            raise self._failure(exc, what=self.file_name) from exc
+        if self._file is not None and self._file.position != before:
+            self._durable = (self._file.position, self.counts())
+        return result
+
+    def _failure(self, exc: OSError, what: str | None, cut: bool = True) -> BagWriteError:
+        """Cut the file back to its last whole record, close it, write metadata.yaml."""
+        cause = exc.strerror or str(exc)
+        if exc.errno in errno.errorcode:
+            cause += f" ({errno.errorcode[exc.errno]})"
+        length, counts = self._durable if cut else (0, self.counts())
+        self.error = (f"bag {self.path or '<stream>'}: writing {what or 'the stream'} failed: "
+                      f"{cause}; the bag is closed with the {sum(counts.values())} messages "
+                      "written before, and records nothing more")
+        if self._file is not None and cut:
+            with contextlib.suppress(OSError):
+                self._file.cut(length)
+            with contextlib.suppress(OSError):
+                self._write_metadata(counts)
+        return BagWriteError(self.error)
+
+    def counts(self) -> dict[str, int]:
+        """Messages written per topic (what the bag holds once finished)."""
+        return {k: t.count for k, t in self.topics.items()}
+
+    def kept(self) -> dict[str, int]:
+        """Messages per topic the file holds: all, or after a failure those before it."""
+        return self.counts() if self.error is None else dict(self._durable[1])
 
     def finish(self) -> None:
         """Write the summary (and metadata.yaml for a directory); idempotent."""
         if self.finished:
             return
         self.finished = True
-        self._mcap.finish()
-        if self.path is not None:
-            self._stream.close()
-            (self.path / METADATA_FILE).write_text(yaml.safe_dump(self.metadata(),
-                                                                  sort_keys=False))
-        else:
-            self._stream.flush()
+        if self.error is not None:
+            return
+        self._guarded(self._mcap.finish)
+        self._stream.flush()
+        if self._file is None:
+            return
+        self._file.raw.close()
+        try:
+            self._write_metadata(self.counts())
+        except OSError as exc:  # the MCAP file is whole: keep it
+            raise self._failure(exc, what=METADATA_FILE, cut=False) from exc
 
-    def metadata(self) -> dict:
-        """rosbag2 metadata.yaml contents."""
+    def _write_metadata(self, counts: dict[str, int]) -> None:
+        (self.path / METADATA_FILE).write_text(yaml.safe_dump(self.metadata(counts),
+                                                              sort_keys=False))
+
+    def metadata(self, counts: dict[str, int] | None = None) -> dict:
+        """rosbag2 metadata.yaml contents (counts: messages per topic, default all)."""
+        counts = self.counts() if counts is None else counts
         start = self.first_ns or 0
         duration = (self.last_ns or start) - start
-        total = sum(t.count for t in self.topics.values())
+        total = sum(counts.values())
         name = self.file_name or "stream.mcap"
         topics = [{"topic_metadata": {"name": k, "type": t.msg_type, "serialization_format": "cdr",
-                                      "offered_qos_profiles": I.qos_yaml(t.qos),
+                                      "offered_qos_profiles": t.qos_yaml,
                                       "type_description_hash": ""},
-                   "message_count": t.count} for k, t in self.topics.items()]
+                   "message_count": counts.get(k, 0)} for k, t in self.topics.items()]
+        custom = {"stoch2_write_error": self.error} if self.error else {}
         return {"rosbag2_bagfile_information": {
             "version": BAG_VERSION, "storage_identifier": "mcap",
             "duration": {"nanoseconds": duration},
@@ -182,7 +305,7 @@ class BagWriter:
             "relative_file_paths": [name],
             "files": [{"path": name, "starting_time": {"nanoseconds_since_epoch": start},
                        "duration": {"nanoseconds": duration}, "message_count": total}],
-            "custom_data": {}, "ros_distro": "jazzy"}}
+            "custom_data": custom, "ros_distro": "jazzy"}}
 
     def __enter__(self) -> BagWriter:
         return self
