@@ -23,7 +23,7 @@ import yaml
 from mcap.exceptions import EndOfFile, McapError
 from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Message, Schema
+from mcap.records import Channel, Message, Schema, Statistics
 from mcap.stream_reader import StreamReader
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 from zstandard import ZstdError
@@ -74,6 +74,11 @@ class McapFile:
             return fn(*args)
         except CORRUPT as exc:
             raise BagError(f"{self.name}: corrupt MCAP data ({exc})") from exc
+
+    def statistics(self) -> Statistics | None:
+        """The summary's message counts (None for a file without a summary)."""
+        summary = self._reader.get_summary() if self._reader is not None else None
+        return summary.statistics if summary is not None else None
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple[Channel, Message]]:
         """(channel, message) of the chosen topics in file order (the recorder's arrival order)."""
@@ -231,3 +236,20 @@ def read_raw(source: str | Path) -> tuple[dict[str, str], list[tuple[int, str, b
 def topic_types(mcap_file: McapFile) -> dict[str, str]:
     """{topic: message type} of the channels read so far (all of them once read through)."""
     return {c.topic: mcap_file.schemas[c.schema_id].name for c in mcap_file.channels.values()}
+
+
+def message_counts(source: str | Path) -> dict[str, int]:
+    """Messages per topic: from the summary's statistics, else counted by streaming."""
+    counts: dict[str, int] = {}
+    for mcap_file in _files(source):
+        stats = mcap_file.statistics()
+        if stats is not None:
+            for cid, n in stats.channel_message_counts.items():
+                topic = mcap_file.channels[cid].topic
+                counts[topic] = counts.get(topic, 0) + n
+        else:
+            for channel, _ in mcap_file.messages():
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        for channel in mcap_file.channels.values():
+            counts.setdefault(channel.topic, 0)
+    return counts

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 import math
+from array import array
 from collections import Counter
 from dataclasses import dataclass, field, fields
 from typing import Literal
@@ -305,8 +306,8 @@ class LoopStats:
         self.period_s = period_s
         self._published: dict[int, float] = {}
         self._keep = keep
-        self.latencies_s: list[float] = []
-        self.step_times_s: list[float] = []
+        self.latencies_s = array("d")  # 8 bytes a sample (a list of floats holds 32)
+        self.step_times_s = array("d")
 
     def published(self, stamp_ns: int, wall_s: float) -> None:
         """A state went out at wall time `wall_s`."""
