@@ -134,22 +134,24 @@ class _File:
 class BagWriter:
     """Writes serialized messages into a rosbag2-layout MCAP bag (a directory or a stream).
 
-    With a directory path, finish() also writes metadata.yaml; with a binary stream only
-    the MCAP data goes there (the stream is not closed). The first failed write (no space,
+    With a directory path, finish() also writes metadata.yaml (the MCAP file is
+    <dir>_0.mcap unless file_name says otherwise); with a binary stream only the MCAP data
+    goes there (the stream is not closed). The first failed write (no space,
     a file-size limit, a removed folder) raises BagWriteError once: the file is cut back to
     its last whole record and closed, so it reads back up to there, and later messages are
     dropped (counted in `dropped`).
     """
 
     def __init__(self, out: str | Path | BinaryIO, chunk_size: int = 1 << 20,
-                 compression: str = "zstd"):
+                 compression: str = "zstd", file_name: str | None = None):
         kinds = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
         if compression not in kinds:
             raise BagError(f"compression must be 'zstd' or 'lz4', got {compression!r}")
         self.path: Path | None = None
         self.file_name: str | None = None
         self._file: _File | None = None
-        self._stream = out if not isinstance(out, str | Path) else self._open(Path(out))
+        self._stream = (out if not isinstance(out, str | Path)
+                        else self._open(Path(out), file_name))
         self._mcap = Writer(self._stream, chunk_size=chunk_size, compression=kinds[compression])
         self.compression = compression
         self.topics: dict[str, _TopicInfo] = {}
@@ -163,11 +165,11 @@ class BagWriter:
         self._guarded(self._mcap.start, profile="ros2",
                       library=f"stoch2_analysis mcap/{MCAP_VERSION}")
 
-    def _open(self, path: Path) -> _File:
+    def _open(self, path: Path, file_name: str | None) -> _File:
         self.path = path
         if path.exists() and any(path.iterdir()):
             raise BagError(f"bag directory {path} exists and is not empty")
-        self.file_name = f"{path.name}_0.mcap"
+        self.file_name = file_name or f"{path.name}_0.mcap"
         try:
             path.mkdir(parents=True, exist_ok=True)
             self._file = _File(path / self.file_name)

@@ -24,6 +24,7 @@ from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import write_report
 from stoch2_analysis.summary import aggregate, format_summary, summarize
 from stoch2_analysis.trace import Trace, read_trace
+from stoch2_analysis.viz import add_visualisation
 from stoch2_sim import interfaces as I
 
 DEFAULT_CONTROLLER = "spine"
@@ -78,6 +79,7 @@ def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
                                                           "falls": result["falls"]}}
     write_report({label: trace for label in metrics}, metrics, out, gif=gif.name,
                  tiles="gait_tiles.png")
+    add_visualisation(out / "bag")  # /tf and /robot_description, for Foxglove
     return result
 
 
@@ -103,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
     print(format_summary(result))
     print(f"  bag             {a.out / 'bag'}  {result['topic_counts']}")
     print(f"wrote {a.out / 'summary.json'}, {a.out / 'report.md'} (plots), "
-          f"{a.out / 'gait.gif'} and {a.out / 'gait_tiles.png'}")
+          f"{a.out / 'gait.gif'} and {a.out / 'gait_tiles.png'}; the bag has /tf and "
+          "/robot_description for Foxglove (layout: config/foxglove_layout.json)")
     return 0
 
 
