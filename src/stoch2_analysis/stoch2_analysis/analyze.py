@@ -56,6 +56,10 @@ def analyse(bag: Path) -> tuple[dict, object, list[str]]:
     return metrics, trace, notes
 
 
+def _num(value, digits: int) -> str:
+    return "missing" if value is None else f"{value:.{digits}f}"
+
+
 def _label(path: Path, taken: set[str]) -> str:
     label = path.name if path.name != "bag" else path.parent.name
     while label in taken:
@@ -85,8 +89,8 @@ def main(argv: list[str] | None = None) -> int:
         if a.json:
             print(json.dumps(m))
         else:
-            print(f"{label}: speed {m['mean_speed_mps']:.3f} m/s, CoT {m['cot']}, "
-                  f"stride {m['stride_length_m']} m, falls {m['falls']}")
+            print(f"{label}: speed {_num(m['mean_speed_mps'], 3)} m/s, CoT {_num(m['cot'], 2)}, "
+                  f"stride {_num(m['stride_length_m'], 3)} m, falls {m['falls']}")
     report = write_report(traces, metrics, a.out)
     print(f"wrote {report}", file=sys.stderr if a.json else sys.stdout)
     return 0

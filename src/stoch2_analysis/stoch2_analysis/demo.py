@@ -17,7 +17,7 @@ from pathlib import Path
 import yaml
 
 from stoch2_analysis import bringup
-from stoch2_analysis.analyze import SETTINGS_FILE
+from stoch2_analysis.analyze import SETTINGS_FILE, recorded_settings
 from stoch2_analysis.bag_reader import read_bag
 from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.render import render_gif
@@ -75,8 +75,9 @@ def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
     (out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
     gif = render_gif(replace(config, seconds=3.0), out / "gait.gif",
                      tiles=out / "gait_tiles.png")
-    metrics = {f"{config.controller} ({config.spine})": {**result["per_trial"][0],
-                                                          "falls": result["falls"]}}
+    metrics = {f"{config.controller} ({config.spine})": {
+        **result["per_trial"][0], "falls": result["falls"],
+        "settings": recorded_settings(out / "bag")}}
     write_report({label: trace for label in metrics}, metrics, out, gif=gif.name,
                  tiles="gait_tiles.png")
     add_visualisation(out / "bag")  # /tf and /robot_description, for Foxglove

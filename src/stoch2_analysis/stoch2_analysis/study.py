@@ -26,7 +26,7 @@ from stoch2_analysis.demo import run_graph
 from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
-from stoch2_analysis.summary import summarize
+from stoch2_analysis.summary import METRIC_LABELS, summarize
 from stoch2_analysis.trace import read_trace
 from stoch2_policy.controllers import policy_path
 
@@ -209,21 +209,34 @@ def write_outputs(results: dict, traces: dict, config: StudyConfig, out: Path) -
                                             + tiles) + "\n")
 
 
+AGAINST_SPEED = ("cot", "stride_length_m", "rms_leg_torque_nm", "leg_torque_at_limit_fraction")
+"""Plotted against the measured forward speed, as the study drew them."""
+
+
 def plot_against_speed(results: dict, out: Path) -> list[Path]:
-    """Speed reached, CoT, stride length and RMS leg torque against the target speed."""
+    """Speed reached against the command; CoT, stride and torque against the speed reached."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
+    fig, axes = plt.subplots(1, 1 + len(AGAINST_SPEED), figsize=(16, 3.9))
+    top = max(max(by_speed) for by_speed in results.values())
+    axes[0].plot([0, top], [0, top], color="0.6", lw=0.8, ls="--", label="reached = commanded")
     for model, by_speed in results.items():
         speeds = list(by_speed)
-        for ax, key in zip(axes, ("mean_speed_mps", "cot", "stride_length_m",
-                                  "rms_leg_torque_nm"), strict=True):
+        reached = [_stats(by_speed[v]["trials"], "mean_speed_mps") for v in speeds]
+        x, x_err = [m for m, _ in reached], [s for _, s in reached]
+        axes[0].errorbar(speeds, x, x_err, marker="o", capsize=3, label=f"{model} spine")
+        for ax, key in zip(axes[1:], AGAINST_SPEED, strict=True):
             stats = [_stats(by_speed[v]["trials"], key) for v in speeds]
-            ax.errorbar(speeds, [m for m, _ in stats], [s for _, s in stats], marker="o",
-                        capsize=3, label=model)
-            ax.set_title(key, fontsize=9)
-            ax.set_xlabel("target speed [m/s]")
-            ax.grid(alpha=0.3)
-    axes[0].legend()
+            ax.errorbar(x, [m for m, _ in stats], [s for _, s in stats], xerr=x_err,
+                        marker="o", capsize=3, label=f"{model} spine")
+    axes[0].set(xlabel="commanded speed [m/s]", ylabel="forward speed reached [m/s]")
+    for ax, key in zip(axes[1:], AGAINST_SPEED, strict=True):
+        ax.set(xlabel="forward speed reached [m/s]", ylabel=METRIC_LABELS[key])
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.yaxis.label.set_size(8)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Spine versus rigid: mean ± std over the trials that did not fall, one point "
+                 "per commanded speed (lines join them in the order commanded)", fontsize=10)
     fig.tight_layout()
     path = out / "against_speed.png"
     fig.savefig(path, dpi=90)

@@ -19,6 +19,25 @@ METRIC_KEYS = ("mean_speed_mps", "distance_m", "froude", "body_lengths_per_s", "
                "com_height_m", "peak_leg_torque_nm", "rms_leg_torque_nm",
                "p95_leg_torque_nm", "leg_torque_at_limit_fraction", "spine_work_share")
 
+METRIC_LABELS = {
+    "mean_speed_mps": "forward speed [m/s]",
+    "distance_m": "distance covered [m]",
+    "froude": "Froude number v²/(g·l0)",
+    "body_lengths_per_s": "speed [body lengths/s]",
+    "cot": "cost of transport (positive work / weight·distance)",
+    "stride_length_m": "stride length [m]",
+    "stride_frequency_hz": "stride frequency [Hz]",
+    "pair_phase_lag_deg": "rear pair behind the front pair [deg]",
+    "com_height_m": "mean base height [m]",
+    "peak_leg_torque_nm": "peak leg motor torque [N m]",
+    "rms_leg_torque_nm": "RMS leg motor torque [N m]",
+    "p95_leg_torque_nm": "95th-percentile leg motor torque [N m]",
+    "leg_torque_at_limit_fraction": "share of time leg motors are at the torque limit",
+    "spine_work_share": "share of the positive work done by the spine motors",
+    "falls": "falls",
+}
+"""What each metric is, with its unit, for tables and plots read by people."""
+
 
 def summarize(trace: Trace) -> dict:
     """Metrics of one trace; metrics whose inputs are missing are None (never 0)."""
