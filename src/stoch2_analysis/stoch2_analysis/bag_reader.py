@@ -111,15 +111,19 @@ class McapFile:
             elif isinstance(record, Channel):
                 self.channels[record.id] = record
             elif isinstance(record, Message):
-                channel = self.channels[record.channel_id]
+                channel = self.channels.get(record.channel_id)
+                if channel is None:
+                    raise BagError(f"{self.name}: corrupt MCAP data (a message on channel "
+                                   f"{record.channel_id}, which is not defined before it)")
                 if wanted is None or channel.topic in wanted:
                     yield channel, record
 
     def _warn_truncated(self, complete: int) -> None:
+        size = self.stream.seek(0, os.SEEK_END)
         self.stream.seek(complete)
-        tail = self.stream.read()
+        head = self.stream.read(_RECORD_HEADER.size + _CHUNK_TIMES.size)
         warnings.warn(f"{self.name}: truncated (killed recorder or failed write): "
-                      f"{_lost_note(tail)}", TruncatedBagWarning, stacklevel=4)
+                      f"{_lost_note(head, size - complete)}", TruncatedBagWarning, stacklevel=4)
 
     def close(self) -> None:
         """Close the file if this object opened it."""
@@ -127,16 +131,16 @@ class McapFile:
             self.stream.close()
 
 
-def _lost_note(tail: bytes) -> str:
-    """What the bytes after the last whole record were (they are dropped)."""
-    if not tail:
+def _lost_note(head: bytes, lost: int) -> str:
+    """What the `lost` bytes after the last whole record were, from their first bytes."""
+    if not lost:
         return "no summary section (never finished), every written chunk is complete"
-    if len(tail) < _RECORD_HEADER.size:
-        return f"lost {len(tail)} bytes of a record header at the end"
-    opcode, length = _RECORD_HEADER.unpack_from(tail)
-    kept = len(tail) - _RECORD_HEADER.size
+    if lost < _RECORD_HEADER.size:
+        return f"lost {lost} bytes of a record header at the end"
+    opcode, length = _RECORD_HEADER.unpack_from(head)
+    kept = lost - _RECORD_HEADER.size
     if opcode == Opcode.CHUNK and kept >= _CHUNK_TIMES.size:
-        t0, t1 = _CHUNK_TIMES.unpack_from(tail, _RECORD_HEADER.size)
+        t0, t1 = _CHUNK_TIMES.unpack_from(head, _RECORD_HEADER.size)
         return (f"lost the last chunk ({kept} of its {length} bytes were written; messages "
                 f"logged {t0 * 1e-9:.3f} s to {t1 * 1e-9:.3f} s)")
     return f"lost the last record (opcode {opcode:#x}, {kept} of {length} bytes written)"
