@@ -108,10 +108,11 @@ class _File:
 
     def write(self, data) -> int:
         view = memoryview(data).cast("B")
+        size = view.nbytes
         while view:
             view = view[self.raw.write(view):]
-        self.position += len(data)
-        return len(data)
+        self.position += size
+        return size
 
     def tell(self) -> int:
         return self.position
