@@ -299,7 +299,7 @@ def foxglove_layout() -> dict:
         "direction": "column", "splitPercentage": 34}, "direction": "row",
         "splitPercentage": 55}
     return {"configById": config, "globalVariables": {}, "userNodes": {},
-            "playbackConfig": {"speed": 1}, "layout": layout}
+            "playbackConfig": {"speed": 1, "messageOrder": "receiveTime"}, "layout": layout}
 
 
 def main(argv: list[str] | None = None) -> int:
