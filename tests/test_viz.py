@@ -190,3 +190,19 @@ def test_shipped_foxglove_layout_is_the_generated_one():
     assert panels["3D!robot"]["topics"]["/robot_description"]["visible"] is True
     paths = [p["value"] for p in panels["Plot!torques"]["paths"]]
     assert f"/joint_states.effort[{R.MOTOR_JOINTS.index('fl_knee_joint')}]" in paths
+
+
+def test_transforms_worked_out_in_blocks_are_those_worked_out_at_once():
+    rng = np.random.default_rng(0)
+    n = 10
+    states = viz.States(np.arange(n) * 10_000_000, rng.uniform(-0.2, 0.2, (n, R.NUM_MOTORS)),
+                        np.arange(n) * 10_000_000, rng.normal(size=(n, 3)),
+                        np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
+    urdf = urdf_path().read_text()
+    small, whole = viz.TransformBlocks(states, urdf, block=3), viz.TransformBlocks(states, urdf)
+    for k in (0, 2, 3, 7, 9):
+        (a, i), (b, j) = small(k), whole(k)
+        assert [(t.parent, t.child) for t in a] == [(t.parent, t.child) for t in b]
+        assert all(np.allclose(ta.rotation[i], tb.rotation[j])
+                   and np.allclose(ta.translation[i], tb.translation[j])
+                   for ta, tb in zip(a, b, strict=True))

@@ -143,6 +143,26 @@ def robot_transforms(position: np.ndarray, translation: np.ndarray, rotation: np
     return out + link_transforms(joints, joint_angles(position))
 
 
+class TransformBlocks:
+    """The transforms of joint state k, worked out a block of samples at a time (long bags)."""
+
+    def __init__(self, states: States, urdf: str, block: int = 4096):
+        self.states, self.urdf, self.block = states, urdf, block
+        self.translation, self.rotation, self.has_pose = base_pose(states)
+        self._start, self._transforms = -1, []
+
+    def __call__(self, k: int) -> tuple[list[Transforms], int]:
+        """(transforms of k's block, k's row in them)."""
+        start = k - k % self.block
+        if start != self._start:
+            rows = slice(start, start + self.block)
+            self._start = start
+            self._transforms = robot_transforms(self.states.position[rows],
+                                                self.translation[rows], self.rotation[rows],
+                                                self.urdf)
+        return self._transforms, k - start
+
+
 class Encoder:
     """CDR bytes of TFMessage and String, with rosbags, from the definitions in the bag."""
 
@@ -175,8 +195,7 @@ class Encoder:
         return bytes(self.store.serialize_cdr(t[TF_TYPE](transforms=items), TF_TYPE))
 
 
-def _copy(src: McapFile, writer: BagWriter, transforms: list[Transforms], has_pose: np.ndarray,
-          states: States, urdf: str) -> int:
+def _copy(src: McapFile, writer: BagWriter, blocks: TransformBlocks, urdf: str) -> int:
     """Every message of src but the derived topics, with a TFMessage after each joint state."""
     encoder = Encoder()
     writer.add_topic(DESCRIPTION_TOPIC, DESCRIPTION_TYPE, DESCRIPTION_QOS,
@@ -197,9 +216,9 @@ def _copy(src: McapFile, writer: BagWriter, transforms: list[Transforms], has_po
             writer.write(channel.topic, message.data, message.log_time, message.publish_time)
             written += 1
             if channel.topic == I.JOINT_STATES.name:
-                if has_pose[k]:
-                    writer.write(TF_TOPIC, encoder.tf(transforms, k, int(states.joint_stamps[k])),
-                                 message.log_time)
+                if blocks.has_pose[k]:
+                    stamp = int(blocks.states.joint_stamps[k])
+                    writer.write(TF_TOPIC, encoder.tf(*blocks(k), stamp), message.log_time)
                 k += 1
     return written
 
@@ -213,12 +232,11 @@ def add_visualisation(bag: Path, out: Path | None = None, urdf: str | None = Non
     src = McapFile(files[0])
     try:
         states = read_states(src)
-        translation, rotation, has_pose = base_pose(states)
-        transforms = robot_transforms(states.position, translation, rotation, urdf)
+        blocks = TransformBlocks(states, urdf)
         target = _target(Path(bag), files[0], out)
         writer = BagWriter(target["writer_out"], file_name=target["file_name"])
         with writer:
-            copied = _copy(src, writer, transforms, has_pose, states, urdf)
+            copied = _copy(src, writer, blocks, urdf)
     finally:
         src.close()
     _move_into_place(target)
@@ -229,7 +247,7 @@ def add_visualisation(bag: Path, out: Path | None = None, urdf: str | None = Non
     return {"bag": str(out or bag), "copied": copied, "tf": writer.counts()[TF_TOPIC],
             "joint_states": len(states.joint_stamps),
             "base_from": I.ODOM.name if states.pose_position is not None else I.IMU.name,
-            "frames": len(transforms)}
+            "frames": len(blocks(0)[0])}
 
 
 def _target(bag: Path, mcap: Path, out: Path | None) -> dict:
