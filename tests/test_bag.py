@@ -173,3 +173,18 @@ def test_reads_only_the_topics_asked_for_and_lists_every_channel():
     assert {k: len(v) for k, v in read_bag(buf, topics=["/odom"]).items()} == {"/odom": 10}
     buf.seek(0)
     assert list(read_bag(buf)) == ["/joint_states", "/odom"]  # in registration order
+
+
+def test_demo_bag_gives_the_summary_the_hand_written_reader_gave():
+    """tests/data/demo_bag: `make demo`'s bag (spine policy, 10 s, lockstep) recorded before
+    the reader moved onto the mcap library; demo_bag_summary.json is what the old reader
+    and summarize() made of it. The numbers must not move by a bit."""
+    import json
+    from pathlib import Path
+
+    from stoch2_analysis.summary import summarize
+    from stoch2_analysis.trace import read_trace
+
+    data = Path(__file__).parent / "data"
+    expected = json.loads((data / "demo_bag_summary.json").read_text())
+    assert json.loads(json.dumps(summarize(read_trace(data / "demo_bag")))) == expected
