@@ -35,3 +35,15 @@ def test_a_short_soak_accounts_for_every_message(tmp_path):
     assert json.loads((tmp_path / "soak.json").read_text())["published"] == results["published"]
     assert (tmp_path / "soak.png").stat().st_size > 0
     assert (tmp_path / "samples.csv").read_text().startswith("t_s,node,rss_mb")
+
+
+def test_loop_stats_count_steps_in_bounded_memory_by_hand():
+    from stoch2_sim.interfaces import LoopStats
+
+    stats = LoopStats(period_s=0.01)
+    for wall_s in (5.0, 5.01, 5.026, 5.03):  # the third is 6 ms late: off its slot
+        stats.stepped(wall_s)
+    figures = stats.summary()
+    assert figures["steps"] == 4 and figures["on_time_fraction"] == pytest.approx(0.75)
+    assert figures["steps_per_s"] == pytest.approx(3 / 0.03)
+    assert not hasattr(stats, "step_times_s")  # counted, not kept

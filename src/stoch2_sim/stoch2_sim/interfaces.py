@@ -306,8 +306,10 @@ class LoopStats:
         self.period_s = period_s
         self._published: dict[int, float] = {}
         self._keep = keep
-        self.latencies_s = array("d")  # 8 bytes a sample (a list of floats holds 32)
-        self.step_times_s = array("d")
+        self.latencies_s = array("d")  # 8 bytes a command (a list of floats holds 32)
+        self.steps = 0  # steps are counted, not kept: hours of running stay in bounds
+        self._first_step_s = self._last_step_s = math.nan
+        self._on_time = 0
 
     def published(self, stamp_ns: int, wall_s: float) -> None:
         """A state went out at wall time `wall_s`."""
@@ -323,23 +325,24 @@ class LoopStats:
 
     def stepped(self, wall_s: float) -> None:
         """A control step ran at `wall_s`."""
-        self.step_times_s.append(wall_s)
+        if not self.steps:
+            self._first_step_s = wall_s
+        slot = self._first_step_s + self.period_s * self.steps
+        self._on_time += abs(wall_s - slot) < 0.5 * self.period_s
+        self.steps += 1
+        self._last_step_s = wall_s
 
     def on_time_fraction(self) -> float:
         """Steps within half a period of their slot on the grid from the first step."""
-        t = np.asarray(self.step_times_s)
-        if len(t) < 2:
-            return math.nan
-        slots = t[0] + self.period_s * np.arange(len(t))
-        return float(np.mean(np.abs(t - slots) < 0.5 * self.period_s))
+        return self._on_time / self.steps if self.steps >= 2 else math.nan
 
     def summary(self) -> dict:
         """Figures for the stats file."""
         lat = np.asarray(self.latencies_s) * 1e3
-        t = self.step_times_s
+        n, span = self.steps, self._last_step_s - self._first_step_s
         return {
-            "steps": len(t),
-            "steps_per_s": (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 else math.nan,
+            "steps": n,
+            "steps_per_s": (n - 1) / span if n > 1 else math.nan,
             "on_time_fraction": self.on_time_fraction(),
             "latency_ms_p50": float(np.percentile(lat, 50)) if len(lat) else math.nan,
             "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,
