@@ -32,6 +32,7 @@ from stoch2_analysis.evaluate import EvalConfig
 from stoch2_analysis.report import _plt
 
 NODE_OF_MODULE = {module: name for name, module in bringup.NODES}
+CSV_FIELDS = ("t_s", "node", "rss_mb", "cpu_percent", "bag_mb")
 
 
 @dataclass(frozen=True)
@@ -54,10 +55,13 @@ class SoakConfig:
 class Sampler(threading.Thread):
     """Samples the node processes (children of this one) and the bag size until stopped."""
 
-    def __init__(self, period_s: float, bag: Path):
+    def __init__(self, period_s: float, bag: Path, csv_path: Path):
         super().__init__(daemon=True)
         self.period_s, self.bag = period_s, bag
         self.rows: list[dict] = []  # t_s, node, rss_mb, cpu_percent, bag_mb
+        self._csv = csv_path.open("w", newline="")  # noqa: SIM115 (closed by stop)
+        self._writer = csv.DictWriter(self._csv, fieldnames=CSV_FIELDS)
+        self._writer.writeheader()
         self._done = threading.Event()
         self._procs: dict[int, psutil.Process] = {}
         self._t0 = time.monotonic()
@@ -65,6 +69,7 @@ class Sampler(threading.Thread):
     def run(self) -> None:
         while not self._done.wait(self.period_s):
             self.sample()
+        self._csv.close()
 
     def stop(self) -> None:
         """End the sampling loop (returns at once; join() waits for it)."""
@@ -84,6 +89,8 @@ class Sampler(threading.Thread):
                 continue
             self.rows.append({"t_s": round(t, 3), "node": node, "rss_mb": round(rss, 3),
                               "cpu_percent": cpu, "bag_mb": round(bag_mb, 4)})
+            self._writer.writerow(self.rows[-1])
+        self._csv.flush()  # what a crash of the soak itself would keep
 
     @staticmethod
     def _node(proc: psutil.Process) -> str | None:
@@ -160,7 +167,7 @@ def run_soak(config: SoakConfig, folder: Path) -> dict:
     folder.mkdir(parents=True, exist_ok=True)
     seconds = config.minutes * 60.0
     params, bag = _parameters(config, folder), folder / "bag"
-    sampler = Sampler(config.sample_period_s, bag)
+    sampler = Sampler(config.sample_period_s, bag, folder / "samples.csv")
     sampler.start()
     try:
         codes = bringup.run(bringup.BringupConfig(
@@ -177,17 +184,8 @@ def run_soak(config: SoakConfig, folder: Path) -> dict:
                "bag_mb_per_h": round(_size_mb(bag) / (seconds / 3600.0), 2),
                "bag_growth_fit_mb_per_h": growth_per_hour(t, bag_mb, config.warmup_s)}
     (folder / "soak.json").write_text(json.dumps(results, indent=2) + "\n")
-    _write_csv(sampler.rows, folder / "samples.csv")
     plot_soak(sampler.rows, results, folder / "soak.png")
     return results
-
-
-def _write_csv(rows: list[dict], path: Path) -> None:
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=["t_s", "node", "rss_mb", "cpu_percent",
-                                               "bag_mb"])
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def plot_soak(rows: list[dict], results: dict, path: Path) -> Path:
