@@ -1,12 +1,14 @@
 """Reading rosbag2-layout MCAP bags through the mcap library (no rclpy).
 
-A finished file is read through its summary and chunk indexes (mcap's SeekingReader, only
-the chunks that hold the topics asked for); a file without a summary (a
-killed recorder, a failed write) is streamed record by record and read up to the last
-complete chunk, with a TruncatedBagWarning. Messages decode with rosbags' CDR
-deserializer against the definitions the bag itself carries (three times faster than
-mcap_ros2's). Written here, because the libraries do not do them: the bag directory layout
-(metadata.yaml), telling a finished file from a cut one, and the note on what it lost.
+A finished file is read through its summary (mcap's SeekingReader) and then chunk by
+chunk through its chunk index, only the chunks holding the topics asked for; a file
+without a summary (a killed recorder, a failed write) is streamed record by record and
+read up to its last complete chunk, with a TruncatedBagWarning. Messages decode with
+rosbags' CDR deserializer against the definitions the bag itself carries (three times
+faster than mcap_ros2's). Written here, because the libraries do not do them: the bag
+directory layout (metadata.yaml), telling a finished file from a cut one, the note on what
+it lost, and the chunk loop (mcap's SeekingReader in file order reads every chunk before
+it yields the first message).
 """
 
 from __future__ import annotations
@@ -20,11 +22,12 @@ from pathlib import Path
 from typing import BinaryIO
 
 import yaml
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import EndOfFile, McapError
 from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Message, Schema, Statistics
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Message, Schema, Statistics
+from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 from zstandard import ZstdError
 
@@ -83,12 +86,27 @@ class McapFile:
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple[Channel, Message]]:
         """(channel, message) of the chosen topics in file order (the recorder's arrival order)."""
         wanted = None if topics is None else set(topics)
-        if self._reader is not None and self._reader.get_summary() is not None:
-            iterator = self._reader.iter_messages(topics=wanted, log_time_order=False)
-            while (item := self._call(next, iterator, None)) is not None:
-                yield item[1], item[2]
-            return
-        yield from self._stream_messages(wanted)
+        summary = self._reader.get_summary() if self._reader is not None else None
+        if summary is not None and summary.chunk_indexes:
+            yield from self._indexed_messages(summary, wanted)
+        else:
+            yield from self._stream_messages(wanted)
+
+    def _indexed_messages(self, summary, wanted: set[str] | None):
+        """Chunk by chunk through the chunk index, skipping chunks without a wanted topic.
+
+        (mcap's SeekingReader in file order reads every chunk before the first message.)
+        """
+        ids = None if wanted is None else {i for i, c in self.channels.items() if c.topic in wanted}
+        for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+            if ids is not None and index.message_index_offsets and not (
+                    ids & index.message_index_offsets.keys()):
+                continue
+            self.stream.seek(index.chunk_start_offset + _RECORD_HEADER.size)
+            records = self._call(lambda: breakup_chunk(Chunk.read(ReadDataStream(self.stream))))
+            for record in records:
+                if isinstance(record, Message) and (ids is None or record.channel_id in ids):
+                    yield self.channels[record.channel_id], record
 
     def _stream_messages(self, wanted: set[str] | None) -> Iterator[tuple[Channel, Message]]:
         """Record by record from the start; stops with a warning at an incomplete record."""
