@@ -206,3 +206,10 @@ def test_transforms_worked_out_in_blocks_are_those_worked_out_at_once():
         assert all(np.allclose(ta.rotation[i], tb.rotation[j])
                    and np.allclose(ta.translation[i], tb.translation[j])
                    for ta, tb in zip(a, b, strict=True))
+
+
+def test_nearest_pose_by_hand():
+    source = np.array([20, 0, 10])  # out of order on purpose
+    idx, close = viz.nearest(source, np.array([4, 6, 100]), max_gap_ns=5)
+    assert idx.tolist() == [1, 2, 0]  # 4 -> 0, 6 -> 10, 100 -> 20
+    assert close.tolist() == [True, True, False]  # 100 is 80 ns from the nearest

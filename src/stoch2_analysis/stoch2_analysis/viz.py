@@ -81,8 +81,10 @@ def read_states(mcap_file: McapFile) -> States:
         msg = decoders.for_channel(mcap_file, channel)(message.data)
         if channel.topic == I.JOINT_STATES.name:
             names = tuple(msg.name)
-            idx = order.setdefault(names, _motor_order(names, mcap_file.name))
-            rows[channel.topic].append((_stamp(msg), np.asarray(msg.position, float)[idx]))
+            if names not in order:
+                order[names] = _motor_order(names, mcap_file.name)
+            rows[channel.topic].append((_stamp(msg),
+                                        np.asarray(msg.position, float)[order[names]]))
         elif channel.topic == I.ODOM.name:
             p, q = msg.pose.pose.position, msg.pose.pose.orientation
             rows[channel.topic].append((_stamp(msg), [p.x, p.y, p.z], [q.x, q.y, q.z, q.w]))
