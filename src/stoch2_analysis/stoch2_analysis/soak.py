@@ -176,43 +176,68 @@ def run_soak(config: SoakConfig, folder: Path) -> dict:
     finally:
         sampler.stop()
         sampler.join()
-    nodes = node_figures(sampler.rows, config.warmup_s)
-    t = np.array([r["t_s"] for r in sampler.rows] or [0.0])
-    bag_mb = np.array([r["bag_mb"] for r in sampler.rows] or [0.0])
-    results = {"config": asdict(config), "exit_codes": codes, **message_figures(folder),
-               "nodes": nodes, "bag_mb": round(_size_mb(bag), 3),
-               "bag_mb_per_h": round(_size_mb(bag) / (seconds / 3600.0), 2),
+    (folder / "exit_codes.json").write_text(json.dumps(codes) + "\n")
+    return report_soak(folder, config)
+
+
+def read_samples(path: Path) -> list[dict]:
+    """samples.csv -> rows with numbers."""
+    with path.open(newline="") as f:
+        return [{k: (v if k == "node" else float(v)) for k, v in row.items()}
+                for row in csv.DictReader(f)]
+
+
+def report_soak(folder: Path, config: SoakConfig) -> dict:
+    """The figures of a soak folder (samples.csv, stats files, bag): soak.json and soak.png."""
+    rows = read_samples(folder / "samples.csv")
+    messages = message_figures(folder)
+    wall_h = (messages["steps"] - 1) / messages["steps_per_s"] / 3600.0
+    t = np.array([r["t_s"] for r in rows] or [0.0])
+    bag_mb = np.array([r["bag_mb"] for r in rows] or [0.0])
+    codes_file = folder / "exit_codes.json"
+    expected_steps = round(config.minutes * 60.0 / 0.01)
+    results = {"config": asdict(config),
+               "exit_codes": json.loads(codes_file.read_text()) if codes_file.is_file() else {},
+               "ran_minutes": round(wall_h * 60.0, 2),
+               "ended_early": messages["steps"] < expected_steps, **messages,
+               "nodes": node_figures(rows, config.warmup_s),
+               "bag_mb": round(_size_mb(folder / "bag"), 3),
+               "bag_mb_per_h": round(_size_mb(folder / "bag") / wall_h, 2) if wall_h else None,
                "bag_growth_fit_mb_per_h": growth_per_hour(t, bag_mb, config.warmup_s)}
     (folder / "soak.json").write_text(json.dumps(results, indent=2) + "\n")
-    plot_soak(sampler.rows, results, folder / "soak.png")
+    plot_soak(rows, results, folder / "soak.png")
     return results
 
 
 def plot_soak(rows: list[dict], results: dict, path: Path) -> Path:
-    """Resident memory and CPU per node, and the bag's size, against time."""
+    """Resident memory (change since the start) and CPU per node, and the bag, against time."""
     plt = _plt()
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    for node, figures in results["nodes"].items():
+    for node, f in results["nodes"].items():
         mine = [r for r in rows if r["node"] == node]
         minutes = [r["t_s"] / 60.0 for r in mine]
-        growth = figures["rss_growth_mb_per_h"]
-        axes[0].plot(minutes, [r["rss_mb"] for r in mine],
-                     label=f"{node} ({growth:+.1f} MB/h)" if growth is not None else node)
+        growth = f["rss_growth_mb_per_h"]
+        label = (f"{node}: {f['rss_start_mb']:.0f} -> {f['rss_end_mb']:.0f} MB, "
+                 + (f"{growth:+.1f} MB/h" if growth is not None else "growth n/a"))
+        axes[0].plot(minutes, [r["rss_mb"] - mine[0]["rss_mb"] for r in mine], label=label)
         axes[1].plot(minutes[1:], [r["cpu_percent"] for r in mine[1:]], label=node)
     bag = sorted({(r["t_s"], r["bag_mb"]) for r in rows})
     axes[2].plot([t / 60.0 for t, _ in bag], [mb for _, mb in bag], color="k")
-    titles = ("resident memory [MB]", "CPU [% of one core]", "bag size [MB]")
+    titles = ("resident memory,\nchange since start [MB]", "CPU [% of one core]",
+              "bag size [MB]")
     for ax, title in zip(axes, titles, strict=True):
         ax.set_ylabel(title)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
     axes[1].legend(fontsize=8)
     axes[2].set_xlabel("time since start [min]")
-    minutes = results["config"]["minutes"]
-    fig.suptitle(f"Soak: {minutes:g} min realtime at 100 Hz ({results['config']['controller']}):"
-                 f" {results['recorded']} of {results['published']} messages recorded, "
-                 f"{results['lost']} lost; on time {100 * results['on_time_fraction']:.1f} %; "
-                 f"bag {results['bag_mb_per_h']:.0f} MB/h", fontsize=9)
+    r = results
+    early = " (ended early)" if r["ended_early"] else ""
+    fig.suptitle(f"Soak: {r['ran_minutes']:.1f} min{early} realtime at 100 Hz "
+                 f"({r['config']['controller']} controller)\n{r['recorded']} of {r['published']} "
+                 f"messages recorded, {r['lost']} lost; steps on time "
+                 f"{100 * r['on_time_fraction']:.1f} %; bag {r['bag_mb_per_h']:.0f} MB/h",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -227,18 +252,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--controller", default="scripted")
     ap.add_argument("--config", default="config/demo.yaml")
     ap.add_argument("--out", type=Path, default=Path("runs/soak"))
+    ap.add_argument("--report", action="store_true",
+                    help="no new run: the figures again from what --out holds")
     a = ap.parse_args(argv)
     try:
         config = SoakConfig(minutes=a.minutes, sample_period_s=a.sample_period,
                             warmup_s=min(60.0, a.minutes * 60.0 / 5), controller=a.controller,
                             template=a.config)
-        results = run_soak(config, a.out)
+        results = report_soak(a.out, config) if a.report else run_soak(config, a.out)
     except (ValueError, OSError, RuntimeError) as exc:
         print(f"soak: {exc}", file=sys.stderr)
         return 1
     print(json.dumps({k: v for k, v in results.items() if k != "config"}, indent=2))
     print(f"wrote {a.out / 'soak.json'}, {a.out / 'samples.csv'} and {a.out / 'soak.png'}")
-    return int(any(results["exit_codes"].values()))
+    return int(any(results["exit_codes"].values()) or results["ended_early"])
 
 
 if __name__ == "__main__":
