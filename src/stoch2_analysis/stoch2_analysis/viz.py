@@ -23,6 +23,7 @@ import os
 import shutil
 import sys
 import warnings
+from array import array
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -75,33 +76,35 @@ def _motor_order(names: tuple[str, ...], where: str) -> list[int]:
 def read_states(mcap_file: McapFile) -> States:
     """/joint_states positions and the base poses (/odom, else /imu/data) of one file."""
     topics = (I.JOINT_STATES.name, I.ODOM.name, I.IMU.name)
-    rows: dict[str, list] = {t: [] for t in topics}
+    stamps = {t: array("q") for t in topics}  # compact: 8 bytes a value, for long bags
+    values = {t: array("d") for t in topics}
     decoders, order = Decoders(), {}
     for channel, message in mcap_file.messages(topics):
         msg = decoders.for_channel(mcap_file, channel)(message.data)
+        stamps[channel.topic].append(_stamp(msg))
         if channel.topic == I.JOINT_STATES.name:
             names = tuple(msg.name)
             if names not in order:
                 order[names] = _motor_order(names, mcap_file.name)
-            rows[channel.topic].append((_stamp(msg),
-                                        np.asarray(msg.position, float)[order[names]]))
+            values[channel.topic].extend(np.asarray(msg.position, float)[order[names]])
         elif channel.topic == I.ODOM.name:
             p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            rows[channel.topic].append((_stamp(msg), [p.x, p.y, p.z], [q.x, q.y, q.z, q.w]))
+            values[channel.topic].extend((p.x, p.y, p.z, q.x, q.y, q.z, q.w))
         else:
             q = msg.orientation
-            rows[channel.topic].append((_stamp(msg), None, [q.x, q.y, q.z, q.w]))
-    joints = rows[I.JOINT_STATES.name]
-    if not joints:
+            values[channel.topic].extend((q.x, q.y, q.z, q.w))
+    if not stamps[I.JOINT_STATES.name]:
         raise BagError(f"{mcap_file.name}: no {I.JOINT_STATES.name} messages")
-    poses = rows[I.ODOM.name] or rows[I.IMU.name]
-    if not poses:
+    pose_topic = I.ODOM.name if stamps[I.ODOM.name] else I.IMU.name
+    if not stamps[pose_topic]:
         raise BagError(f"{mcap_file.name}: neither {I.ODOM.name} nor {I.IMU.name}: "
                        "the base cannot be placed")
-    return States(np.array([s for s, _ in joints]), np.array([q for _, q in joints]),
-                  np.array([r[0] for r in poses]),
-                  np.array([r[1] for r in poses]) if rows[I.ODOM.name] else None,
-                  np.array([r[2] for r in poses], dtype=float))
+    poses = np.frombuffer(values[pose_topic]).reshape(len(stamps[pose_topic]), -1)
+    odom = pose_topic == I.ODOM.name
+    return States(np.frombuffer(stamps[I.JOINT_STATES.name], dtype=np.int64),
+                  np.frombuffer(values[I.JOINT_STATES.name]).reshape(-1, R.NUM_MOTORS),
+                  np.frombuffer(stamps[pose_topic], dtype=np.int64),
+                  poses[:, :3] if odom else None, poses[:, 3:] if odom else poses)
 
 
 def nearest(source_stamps: np.ndarray, stamps: np.ndarray,
