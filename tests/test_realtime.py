@@ -14,8 +14,8 @@ import time
 
 import pytest
 
+from stoch2_analysis.bag_reader import read_bag
 from stoch2_analysis.bringup import child_env
-from stoch2_analysis.recorder import read_bag
 from stoch2_sim import interfaces as I
 
 SECONDS = 10.0  # [s] sim time of the run (the 60 s case was measured by hand)

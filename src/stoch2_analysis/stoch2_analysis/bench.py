@@ -192,9 +192,9 @@ def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None)
     """Sim, policy (scripted) and recorder for `seconds`; the nodes' stats and the bag.
 
     sim: extra sim_node parameters (e.g. the control and physics periods)."""
+    from stoch2_analysis.bag_reader import read_raw
     from stoch2_analysis.demo import run_graph
     from stoch2_analysis.evaluate import EvalConfig
-    from stoch2_analysis.recorder import read_raw
 
     priority = RT_PRIORITY if mode == "realtime" else 0
     overrides = {"sim_node": {"mode": mode, "watchdog_timeout_s": 30.0,
@@ -257,8 +257,8 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
     Realtime runs `realtime_s` at 100 Hz and `other_rates_s` at each other rate."""
     import tempfile
 
-    from stoch2_analysis.bag import read_trace
     from stoch2_analysis.summary import summarize
+    from stoch2_analysis.trace import read_trace
 
     folder = Path(tempfile.mkdtemp(prefix="stoch2-bench-"))
     pingpong = _pingpong()

@@ -17,14 +17,14 @@ from pathlib import Path
 import yaml
 
 from stoch2_analysis import bringup
-from stoch2_analysis.analyze import SETTINGS_FILE
-from stoch2_analysis.bag import read_trace
+from stoch2_analysis.analyze import SETTINGS_FILE, recorded_settings
+from stoch2_analysis.bag_reader import read_bag
 from stoch2_analysis.evaluate import EvalConfig
-from stoch2_analysis.recorder import read_bag
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import write_report
 from stoch2_analysis.summary import aggregate, format_summary, summarize
-from stoch2_analysis.trace import Trace
+from stoch2_analysis.trace import Trace, read_trace
+from stoch2_analysis.viz import add_visualisation
 from stoch2_sim import interfaces as I
 
 DEFAULT_CONTROLLER = "spine"
@@ -80,10 +80,12 @@ def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:
     (out / "summary.json").write_text(json.dumps(result, indent=2) + "\n")
     gif = render_gif(replace(config, seconds=3.0), out / "gait.gif",
                      tiles=out / "gait_tiles.png")
-    metrics = {f"{config.controller} ({config.spine})": {**result["per_trial"][0],
-                                                          "falls": result["falls"]}}
+    metrics = {f"{config.controller} ({config.spine})": {
+        **result["per_trial"][0], "falls": result["falls"],
+        "settings": recorded_settings(out / "bag")}}
     write_report({label: trace for label in metrics}, metrics, out, gif=gif.name,
                  tiles="gait_tiles.png")
+    add_visualisation(out / "bag")  # /tf and /robot_description, for Foxglove
     return result
 
 
@@ -109,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
     print(format_summary(result))
     print(f"  bag             {a.out / 'bag'}  {result['topic_counts']}")
     print(f"wrote {a.out / 'summary.json'}, {a.out / 'report.md'} (plots), "
-          f"{a.out / 'gait.gif'} and {a.out / 'gait_tiles.png'}")
+          f"{a.out / 'gait.gif'} and {a.out / 'gait_tiles.png'}; the bag has /tf and "
+          "/robot_description for Foxglove (layout: config/foxglove_layout.json)")
     return 0
 
 

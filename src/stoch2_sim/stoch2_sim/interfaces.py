@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import importlib
 import math
-from collections import Counter
+from array import array
+from collections import Counter, deque
 from dataclasses import dataclass, field, fields
 from typing import Literal
 
@@ -384,9 +385,11 @@ class LoopStats:
         self.period_s = period_s
         self._published: dict[int, float] = {}
         self._keep = keep
-        self.latencies_s: list[float] = []
-        self.step_times_s: list[float] = []
-        self.late_s: list[float] = []  # realtime: start of each published step after its slot
+        self.latencies_s = array("d")  # 8 bytes a command (a list of floats holds 32)
+        self.steps = 0  # steps are counted, not kept: hours of running stay in bounds
+        self._first_step_s = self._last_step_s = math.nan
+        self.late_s: deque[float] = deque(maxlen=100_000)  # the latest, for the p99
+        self._slots = self._on_time = self._late = 0  # realtime slots on the wall grid
         self.missed_slots = 0
         self.overruns = 0
         self.resume_slots: list[int] = []  # per watchdog release: slots to the command's use
@@ -409,11 +412,23 @@ class LoopStats:
                 work_s: float = 0.0) -> None:
         """A control step started at `wall_s` (realtime: `late_s` after its slot, after
         `missed` unpublished catch-up steps) and its work took `work_s`."""
-        self.step_times_s.append(wall_s)
+        if not self.steps:
+            self._first_step_s = wall_s
+        self.steps += 1
+        self._last_step_s = wall_s
         if late_s is not None:
             self.late_s.append(late_s)
+            self._slots += 1
+            self._on_time += late_s < 0.5 * self.period_s
+            self._late += late_s >= 0.5 * self.period_s
+        self._slots += missed
         self.missed_slots += missed
         self.overruns += int(work_s > self.period_s)
+
+    @property
+    def last_step_s(self) -> float:
+        """Wall time of the latest step (nan before the first)."""
+        return self._last_step_s
 
     def simulated(self, wall_s: float) -> None:
         """One published step's Simulator.step took `wall_s`."""
@@ -426,23 +441,19 @@ class LoopStats:
 
     def on_time_fraction(self) -> float:
         """Realtime slots run within half a period of their time, over all slots so far."""
-        slots = len(self.late_s) + self.missed_slots
-        if not slots:
-            return math.nan
-        on_time = int(np.count_nonzero(np.asarray(self.late_s) < 0.5 * self.period_s))
-        return on_time / slots
+        return self._on_time / self._slots if self._slots else math.nan
 
     def summary(self) -> dict:
         """Figures for the stats file."""
         lat = np.asarray(self.latencies_s) * 1e3
-        t = self.step_times_s
         late = np.asarray(self.late_s) * 1e3
+        n, span = self.steps, self._last_step_s - self._first_step_s
         return {
-            "steps": len(t),
-            "steps_per_s": (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 else math.nan,
+            "steps": n,
+            "steps_per_s": (n - 1) / span if n > 1 else math.nan,
             "on_time_fraction": self.on_time_fraction(),
             "missed_slots": self.missed_slots,
-            "late_steps": int(np.count_nonzero(late >= 500.0 * self.period_s)),
+            "late_steps": self._late,
             "overruns": self.overruns,
             "resume_slots": list(self.resume_slots),
             "sim_step_ms_mean": 1e3 * self.sim_s / self.sim_steps if self.sim_steps else math.nan,

@@ -261,8 +261,8 @@ class SimNode(Node):
                    "published": self.published, "commands": dict(self.checker.counts),
                    "watchdog_trips": self.watchdog.trips, "sim_time_s": self.sim.state.time_s,
                    "sim_config": asdict(self.config)}
-        if self.grid is not None and self.stats.step_times_s:
-            figures["wall_s"] = self.stats.step_times_s[-1] - self.grid.t0_s
+        if self.grid is not None and self.stats.steps:
+            figures["wall_s"] = self.stats.last_step_s - self.grid.t0_s
         Path(self.settings.stats_file).write_text(json.dumps(figures, indent=2) + "\n")
 
     def drain(self, timeout_s: float = 2.0) -> None:
