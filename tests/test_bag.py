@@ -187,4 +187,5 @@ def test_demo_bag_gives_the_summary_the_hand_written_reader_gave():
 
     data = Path(__file__).parent / "data"
     expected = json.loads((data / "demo_bag_summary.json").read_text())
-    assert json.loads(json.dumps(summarize(read_trace(data / "demo_bag")))) == expected
+    got = json.loads(json.dumps(summarize(read_trace(data / "demo_bag"))))
+    assert {k: got[k] for k in expected} == expected  # (metrics added since come on top)

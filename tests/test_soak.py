@@ -41,9 +41,12 @@ def test_loop_stats_count_steps_in_bounded_memory_by_hand():
     from stoch2_sim.interfaces import LoopStats
 
     stats = LoopStats(period_s=0.01)
-    for wall_s in (5.0, 5.01, 5.026, 5.03):  # the third is 6 ms late: off its slot
-        stats.stepped(wall_s)
+    for k, wall_s in enumerate((5.0, 5.01, 5.026, 5.03)):  # the third is 6 ms late: off its
+        stats.stepped(wall_s, late_s=wall_s - (5.0 + 0.01 * k))  # slot (the driver's grid)
     figures = stats.summary()
     assert figures["steps"] == 4 and figures["on_time_fraction"] == pytest.approx(0.75)
     assert figures["steps_per_s"] == pytest.approx(3 / 0.03)
     assert not hasattr(stats, "step_times_s")  # counted, not kept
+    stats.stepped(5.07, late_s=0.0, missed=3)  # after a stall: 3 slots missed, then on time
+    assert stats.summary()["missed_slots"] == 3
+    assert stats.on_time_fraction() == pytest.approx(4 / 8)  # 4 on time of 5 run + 3 missed
