@@ -35,3 +35,14 @@ def test_speed_conditioned_policies_follow_the_command(name, spine, fast_at_leas
     assert slow["falls"] == 0 and fast["falls"] == 0
     assert 0.7 <= slow["mean_speed_mps"] <= 1.3
     assert fast["mean_speed_mps"] >= fast_at_least
+
+
+@pytest.mark.parametrize(("name", "spine", "fast_at_least", "hz_range"), [
+    ("spine_rhythm", "active", 1.3, (4.0, 6.0)), ("rigid_rhythm", "rigid", 1.6, (6.3, 8.2))])
+def test_rhythm_policies_still_bound_at_their_own_frequency(name, spine, fast_at_least, hz_range):
+    # measured at release (3 s, seed 0): spine_rhythm 1.53 m/s at 4.9 Hz, rigid_rhythm
+    # 1.86 m/s at 7.2 Hz (the generator's own clock is 5.4 Hz at output 0)
+    result = evaluate(EvalConfig(controller=name, spine=spine, v_des=2.0, seconds=3.0))
+    assert result["falls"] == 0 and result["mean_speed_mps"] >= fast_at_least
+    assert hz_range[0] <= result["stride_frequency_hz"] <= hz_range[1]
+    assert make_controller(name).metadata["prior"] == "rhythm"

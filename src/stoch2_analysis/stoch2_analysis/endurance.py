@@ -23,7 +23,8 @@ from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_policy.controllers import make_controller
 
-SPINE_OF = {"spine": "active", "spine_cmd": "active", "rigid": "rigid", "rigid_cmd": "rigid"}
+SPINE_OF = {"spine": "active", "spine_cmd": "active", "rigid": "rigid", "rigid_cmd": "rigid",
+            "spine_rhythm": "active", "rigid_rhythm": "rigid"}
 
 
 def trial(controller: str, spine: str, v_des: float, seconds: float, seed: int) -> dict:

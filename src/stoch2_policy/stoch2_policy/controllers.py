@@ -16,9 +16,11 @@ from stoch2_policy.action import JointTargets, joint_targets
 from stoch2_policy.gait import BoundGait
 
 RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt",
-                     "spine_cmd": "spine_cmd.pt", "rigid_cmd": "rigid_cmd.pt"}
-"""Names of the released policies in stoch2_policy/policies/: fixed-speed (2.0 m/s) ones
-and speed-conditioned ones (`_cmd`, the target speed is an input)."""
+                     "spine_cmd": "spine_cmd.pt", "rigid_cmd": "rigid_cmd.pt",
+                     "spine_rhythm": "spine_rhythm.pt", "rigid_rhythm": "rigid_rhythm.pt"}
+"""Names of the released policies in stoch2_policy/policies/: fixed-speed (2.0 m/s) ones,
+speed-conditioned ones (`_cmd`, the target speed is an input) and fixed-speed ones that
+set the bound's rhythm themselves (`_rhythm`, prior "rhythm")."""
 
 
 class Controller(Protocol):
