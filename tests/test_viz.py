@@ -79,6 +79,16 @@ def _pose_in(frame: str, tf: dict[str, tuple], root: str) -> tuple[np.ndarray, n
     return position, rotation
 
 
+def _transforms(msg) -> dict:
+    """A TFMessage as {child: (parent, translation, rotation xyzw)}."""
+    return {t.child_frame_id: (t.header.frame_id,
+                               (t.transform.translation.x, t.transform.translation.y,
+                                t.transform.translation.z),
+                               (t.transform.rotation.x, t.transform.rotation.y,
+                                t.transform.rotation.z, t.transform.rotation.w))
+            for t in msg.transforms}
+
+
 def test_rosbags_finds_tf_and_description_and_feet_match_the_simulator(bound):
     got = _read_with_rosbags(bound["bag"])
     assert got["types"]["/tf"] == "tf2_msgs/msg/TFMessage"
@@ -88,12 +98,7 @@ def test_rosbags_finds_tf_and_description_and_feet_match_the_simulator(bound):
     links = {joint.child for joint in parse_urdf(urdf_path().read_text())[1]}
     worst = 0.0
     for msg in got["/tf"]:
-        tf = {t.child_frame_id: (t.header.frame_id,
-                                 (t.transform.translation.x, t.transform.translation.y,
-                                  t.transform.translation.z),
-                                 (t.transform.rotation.x, t.transform.rotation.y,
-                                  t.transform.rotation.z, t.transform.rotation.w))
-              for t in msg.transforms}
+        tf = _transforms(msg)
         assert set(tf) == links | {"base_link", "imu_link", "spine_link"}
         stamp = I.join_stamp(msg.transforms[0].header.stamp.sec,
                              msg.transforms[0].header.stamp.nanosec)
@@ -124,12 +129,7 @@ def test_imu_only_bag_stands_the_robot_on_its_lowest_foot(bound, tmp_path):
     got = _read_with_rosbags(tmp_path / "hw_viz")
     imu = got["/imu/data"]
     for msg, imu_msg_ in zip(got["/tf"], imu, strict=True):
-        tf = {t.child_frame_id: (t.header.frame_id,
-                                 (t.transform.translation.x, t.transform.translation.y,
-                                  t.transform.translation.z),
-                                 (t.transform.rotation.x, t.transform.rotation.y,
-                                  t.transform.rotation.z, t.transform.rotation.w))
-              for t in msg.transforms}
+        tf = _transforms(msg)
         _, rotation = _pose_in("base_link", tf, "odom")
         q = imu_msg_.orientation
         assert np.allclose(rotation, quat_to_matrix(np.array([q.x, q.y, q.z, q.w])))
