@@ -170,12 +170,28 @@ def test_unknown_format_is_named(good, tmp_path):
         read_policy(tmp_path / "future.pt")
 
 
-@pytest.mark.parametrize("name", sorted(RELEASED_POLICIES))
+V1_RELEASES = ("spine", "rigid", "spine_cmd", "rigid_cmd")
+RHYTHM_RELEASES = ("spine_rhythm", "rigid_rhythm")
+
+
+def test_every_released_file_has_its_layout_checked():
+    assert set(V1_RELEASES) | set(RHYTHM_RELEASES) == set(RELEASED_POLICIES)
+
+
+@pytest.mark.parametrize("name", V1_RELEASES)
 def test_released_v1_files_load_as_the_layout_they_were_trained_with(name):
     controller = load_policy(policy_path(name))
     meta = controller.metadata
     assert meta["format"] == FORMAT_V1 and controller.prior.kind == "scripted"
     assert meta["obs_scales"][10] == 10.0 and meta["action_dim"] == 5
+
+
+@pytest.mark.parametrize("name", RHYTHM_RELEASES)
+def test_released_rhythm_files_say_their_layout(name):
+    meta = load_policy(policy_path(name)).metadata
+    assert meta["format"] != FORMAT_V1 and meta["prior"] == "rhythm"
+    assert meta["obs_dim"] == 36 and meta["action_dim"] == 7
+    assert meta["obs_names"][34:] == ["phase.sin", "phase.cos"]
 
 
 def test_a_v1_file_with_other_observation_names_is_refused(tmp_path):
