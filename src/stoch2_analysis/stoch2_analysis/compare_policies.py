@@ -16,11 +16,10 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import numpy as np
-
 from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
-from stoch2_analysis.uncertainty import RIGID, SPINE, Claim, _mean, resample, verdict
+from stoch2_analysis.uncertainty import RIGID, SPINE, Claim, bootstrap_claims
+from stoch2_analysis.uncertainty import mean_standing as _mean
 from stoch2_policy.controllers import make_controller
 
 STATS = (
@@ -55,16 +54,7 @@ def statistics(sample: dict) -> dict[str, float]:
 
 def bootstrap(results: dict, replicates: int = 2000, seed: int = 0) -> dict[str, dict]:
     """Point value, 95 % interval and verdict of each of STATS."""
-    point = statistics({m: {v: e["trials"] for v, e in bs.items()} for m, bs in results.items()})
-    rng = np.random.default_rng(seed)
-    draws = [statistics(resample(results, rng)) for _ in range(replicates)]
-    out = {}
-    for stat in STATS:
-        values = np.array([d[stat.name] for d in draws], dtype=float)
-        low, high = np.nanpercentile(values, [2.5, 97.5])
-        out[stat.name] = {"value": point[stat.name], "low": float(low), "high": float(high),
-                          "claim": stat.text, "verdict": verdict(low, high, stat)}
-    return out
+    return bootstrap_claims(results, statistics, STATS, replicates, seed)
 
 
 def run(policies: dict[str, list[str]], v_des: float, seconds: float, trials: int,

@@ -21,10 +21,13 @@ import numpy as np
 
 from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
-from stoch2_policy.controllers import make_controller
+from stoch2_policy.controllers import RELEASED_POLICIES, make_controller
 
-SPINE_OF = {"spine": "active", "spine_cmd": "active", "rigid": "rigid", "rigid_cmd": "rigid",
-            "spine_rhythm": "active", "rigid_rhythm": "rigid"}
+
+def spine_of(controller: str) -> str:
+    """The spine mode a controller was trained with (its policy file's; 'active' for the
+    scripted bound)."""
+    return getattr(make_controller(controller), "metadata", {}).get("spine", "active")
 
 
 def trial(controller: str, spine: str, v_des: float, seconds: float, seed: int) -> dict:
@@ -43,7 +46,7 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
     """Every (controller, speed, seed) trial, spread over `workers` processes."""
     from tqdm import tqdm
 
-    jobs = [(c, SPINE_OF.get(c, "active"), v, seconds, s)
+    jobs = [(c, spine_of(c), v, seconds, s)
             for c in controllers for v in speeds for s in range(trials)]
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(trial, *job) for job in jobs]
@@ -70,7 +73,7 @@ def table(results: list[dict], seconds: float) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     """CLI entry point."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--controllers", nargs="+", default=list(SPINE_OF))
+    ap.add_argument("--controllers", nargs="+", default=sorted(RELEASED_POLICIES))
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0])
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--trials", type=int, default=5)

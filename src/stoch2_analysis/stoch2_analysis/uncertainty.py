@@ -47,7 +47,7 @@ def _groups(entry: dict) -> dict[str, list[dict]]:
     return out
 
 
-def _mean(trials: list[dict], key: str) -> float:
+def mean_standing(trials: list[dict], key: str) -> float:
     """Mean of `key` over the trials that did not fall (nan if all fell)."""
     values = [t[key] for t in trials if not t.get("fell") and t.get(key) is not None]
     values = [v for v in values if np.isfinite(v)]
@@ -79,7 +79,8 @@ def claims_of(sample: dict, limit_nm: float | None = None) -> dict[str, float]:
     speeds = sorted(set(sample.get(SPINE, {})) & set(sample.get(RIGID, {})), key=float)
 
     def both(key: str) -> list[tuple[float, float]]:
-        return [(_mean(sample[SPINE][v], key), _mean(sample[RIGID][v], key)) for v in speeds]
+        return [(mean_standing(sample[SPINE][v], key), mean_standing(sample[RIGID][v], key))
+                for v in speeds]
 
     cot = [r / s for s, r in both("cot")]
     peaks = both("peak_leg_torque_nm")
@@ -89,15 +90,15 @@ def claims_of(sample: dict, limit_nm: float | None = None) -> dict[str, float]:
                np.nanmean([100.0 * (s / r - 1.0) for s, r in peaks]))}
     key = next((v for v in speeds if abs(float(v) - 1.5) < 1e-9), None)
     out["stride_gain_at_1.5_percent"] = np.nan if key is None else 100.0 * (
-        _mean(sample[SPINE][key], "stride_length_m")
-        / _mean(sample[RIGID][key], "stride_length_m") - 1.0)
+        mean_standing(sample[SPINE][key], "stride_length_m")
+        / mean_standing(sample[RIGID][key], "stride_length_m") - 1.0)
     out["top_speed_gain_mps"] = top_speed(sample.get(SPINE, {})) - top_speed(sample.get(RIGID, {}))
     return out
 
 
 def top_speed(by_speed: dict) -> float:
     """Fastest mean speed over the target speeds at which no trial fell."""
-    clean = [_mean(trials, "mean_speed_mps") for trials in by_speed.values()
+    clean = [mean_standing(trials, "mean_speed_mps") for trials in by_speed.values()
              if trials and not any(t.get("fell") for t in trials)]
     return float(max(clean)) if clean else np.nan
 
@@ -114,16 +115,17 @@ def verdict(low: float, high: float, claim: Claim) -> str:
     return "not resolved"
 
 
-def intervals(results: dict, replicates: int = 2000, seed: int = 0,
-              limit_nm: float | None = None) -> dict[str, dict]:
-    """{claim: {value, low, high, study, verdict, policies, trials}} over the bootstrap."""
-    point = claims_of({m: {v: e["trials"] for v, e in bs.items()} for m, bs in results.items()},
-                      limit_nm)
+def bootstrap_claims(results: dict, statistic, claims, replicates: int = 2000,
+                     seed: int = 0) -> dict[str, dict]:
+    """{claim: {value, low, high, study, unit, claim, verdict, policies, replicates}} of
+    `statistic` ({model: {speed: [trials]}} -> {claim name: value}) over the bootstrap;
+    no interval where over a tenth of the replicates leave a claim undefined."""
+    point = statistic({m: {v: e["trials"] for v, e in bs.items()} for m, bs in results.items()})
     rng = np.random.default_rng(seed)
-    draws = [claims_of(resample(results, rng), limit_nm) for _ in range(replicates)]
+    draws = [statistic(resample(results, rng)) for _ in range(replicates)]
     policies = {m: len({p for e in bs.values() for p in _groups(e)}) for m, bs in results.items()}
     out = {}
-    for claim in CLAIMS:
+    for claim in claims:
         values = np.array([d[claim.name] for d in draws], dtype=float)
         finite = values[np.isfinite(values)]
         low, high = (np.percentile(finite, [2.5, 97.5]) if finite.size >= 0.9 * replicates
@@ -133,3 +135,10 @@ def intervals(results: dict, replicates: int = 2000, seed: int = 0,
                            "verdict": verdict(low, high, claim), "policies": policies,
                            "replicates": replicates}
     return out
+
+
+def intervals(results: dict, replicates: int = 2000, seed: int = 0,
+              limit_nm: float | None = None) -> dict[str, dict]:
+    """The study's CLAIMS with their intervals and verdicts (see bootstrap_claims)."""
+    return bootstrap_claims(results, lambda sample: claims_of(sample, limit_nm), CLAIMS,
+                            replicates, seed)
