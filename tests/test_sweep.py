@@ -134,3 +134,28 @@ def test_an_unreachable_cluster_address_is_named(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
     assert main([str(path), "--address", "nowhere"]) == 2
     assert "expected HOST:PORT" in capsys.readouterr().err
+
+
+def test_local_ray_listens_on_loopback_only(tmp_path):
+    """Every socket the local Ray head and its workers listen on is 127.0.0.1."""
+    script = (
+        "import psutil, os\n"
+        "from stoch2_policy.sweep import start_ray, ray_home\n"
+        "start_ray(None, 1, ray_home())\n"
+        "import ray\n"
+        "ray.get(ray.remote(lambda: 1).remote())\n"
+        "me = psutil.Process()\n"
+        "pids = {me.pid} | {c.pid for c in me.children(recursive=True)}\n"
+        "for c in psutil.net_connections(kind='inet'):\n"
+        "    if c.status == psutil.CONN_LISTEN and c.pid in pids:\n"
+        "        print('LISTEN', c.laddr.ip)\n"
+        "print('node', ray.util.get_node_ip_address())\n"
+        "ray.shutdown()\n")
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env.pop("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", None)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=120, env=env, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-2000:]
+    listening = [line.split()[1] for line in done.stdout.splitlines() if line.startswith("LISTEN")]
+    assert "node 127.0.0.1" in done.stdout
+    assert listening and all(ip in ("127.0.0.1", "::ffff:127.0.0.1") for ip in listening), listening

@@ -135,23 +135,52 @@ def check_address(address: str, timeout_s: float = 3.0) -> None:
 def start_ray(address: str | None, cpus: int, home: Path):
     """Join the cluster at `address`, or start Ray on this machine with `cpus` CPUs,
     bound to 127.0.0.1, without dashboard, usage statistics or cloud-metadata probes
-    (Ray skips them when its HOME holds a ray_bootstrap_config.yaml)."""
-    import logging
+    (Ray skips them when its HOME holds a ray_bootstrap_config.yaml).
 
-    import ray
+    Loopback only: Ray replaces a node address of 127.0.0.1 by the machine's external
+    one and its servers then listen on every interface, unless Ray is in its
+    single-machine mode (RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0), where the node address
+    is 127.0.0.1 and GCS, raylet and workers listen there alone. RuntimeError if Ray
+    came up on another address."""
+    import logging
 
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     if address:
+        import ray
+        from ray._private import ray_constants
+
+        os.environ.pop(LOCAL_ONLY_ENV, None)  # a cluster: its own addresses
+        ray_constants.ENABLE_RAY_CLUSTER = True
         check_address(address)
         return ray.init(address=address, logging_level=logging.WARNING,
                         runtime_env={"env_vars": {"RAY_USAGE_STATS_ENABLED": "0"}})
+    os.environ[LOCAL_ONLY_ENV] = "0"  # read by ray_constants at import, and by Ray's children
+    import ray
+    from ray._private import ray_constants
+
+    ray_constants.ENABLE_RAY_CLUSTER = False  # in case ray was imported before
+    context = _start_local(ray, cpus, home)
+    node_ip = ray.util.get_node_ip_address()
+    if node_ip != LOOPBACK:
+        ray.shutdown()
+        raise RuntimeError(f"local Ray came up on {node_ip}, not {LOOPBACK}: refusing to run")
+    return context
+
+
+LOOPBACK = "127.0.0.1"
+LOCAL_ONLY_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+
+
+def _start_local(ray, cpus: int, home: Path):
+    import logging
+
     home.mkdir(parents=True, exist_ok=True)
     (home / "ray_bootstrap_config.yaml").write_text(
         "# Present so that Ray's head does not probe cloud metadata services at start.\n")
     saved = os.environ.get("HOME")
     os.environ["HOME"] = str(home)
     try:
-        return ray.init(num_cpus=cpus, include_dashboard=False, _node_ip_address="127.0.0.1",
+        return ray.init(num_cpus=cpus, include_dashboard=False, _node_ip_address=LOOPBACK,
                         logging_level=logging.WARNING, log_to_driver=False)
     finally:
         if saved is not None:
