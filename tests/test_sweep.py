@@ -159,3 +159,23 @@ def test_local_ray_listens_on_loopback_only(tmp_path):
     listening = [line.split()[1] for line in done.stdout.splitlines() if line.startswith("LISTEN")]
     assert "node 127.0.0.1" in done.stdout
     assert listening and all(ip in ("127.0.0.1", "::ffff:127.0.0.1") for ip in listening), listening
+
+
+def test_points_vary_settings_together_and_name_their_folders(tmp_path):
+    import yaml
+
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump({
+        "settings": {**TINY, "steps": 256}, "grid": {"spine": ["active", "rigid"]},
+        "points": [{"name": "s1", "seed": 1, "v_des": 1.0}, {"seed": 2, "v_des": 1.5}]}))
+    runs, _ = load_sweep(path)
+    assert [r.name for r in runs] == ["spine-active_s1", "spine-active_seed-2_v_des-1.5",
+                                      "spine-rigid_s1", "spine-rigid_seed-2_v_des-1.5"]
+    assert runs[2].settings["seed"] == 1 and runs[2].settings["v_des"] == 1.0
+    assert "name" not in runs[0].settings
+    for bad, match in (({"points": [{}]}, "points needs a list"),
+                       ({"points": [{"seed": 1}, {"seed": 1}]}, "share the folder 'seed-1'"),
+                       ({"points": [{"sed": 1}]}, "unknown setting 'sed'")):
+        path.write_text(yaml.safe_dump({"settings": TINY, **bad}))
+        with pytest.raises(SettingError, match=match):
+            load_sweep(path)

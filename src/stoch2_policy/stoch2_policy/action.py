@@ -3,6 +3,11 @@
 Physical action: (r_front, alpha_front, r_back, alpha_back, beta) -- a polar foot
 target [m, rad] shared by the two legs of each pair, and the spine angle beta [rad]
 with beta_back = -beta_front. Policies work in the normalised box [-1, 1]^5.
+
+A 7-D physical action carries the lateral stabiliser's two differentials after the five
+(lateral.py): dr [m] lengthens the left legs and shortens the right ones, and steer
+scales the left legs' alpha swing about SWING_CENTRE_RAD by (1 + steer), the right
+legs' by (1 - steer).
 """
 
 from __future__ import annotations
@@ -11,11 +16,14 @@ from typing import NamedTuple
 
 import numpy as np
 
+from stoch2_policy.gait import BoundGait
 from stoch2_policy.kinematics import ik_polar_one
 from stoch2_sim import robot as R
 from stoch2_sim.config import check_spine_mode
 
 ACTION_DIM = 5
+LATERAL_DIM = 2  # (dr_m, steer) of a 7-D physical action
+SWING_CENTRE_RAD = BoundGait.alpha_offset_rad  # [rad] the centre steer scales about
 ACTION_NAMES = ("r_front_m", "alpha_front_rad", "r_back_m", "alpha_back_rad", "beta_rad")
 
 _LOW = np.array([R.FOOT_R_RANGE_M[0], R.FOOT_ALPHA_RANGE_RAD[0]] * 2 + [-R.SPINE_LIMIT_RAD])
@@ -42,18 +50,29 @@ def to_normalised(physical: np.ndarray) -> np.ndarray:
 
 
 def joint_targets(physical: np.ndarray, spine_mode: str = "active") -> JointTargets:
-    """Physical 5-D action -> 10 joint position targets through the five-bar IK."""
+    """Physical 5-D (or 7-D, with the lateral differentials) action -> 10 joint position
+    targets through the five-bar IK."""
     check_spine_mode(spine_mode)
     action = np.asarray(physical, dtype=float)
-    if action.shape != (ACTION_DIM,):
-        raise ValueError(f"action: expected {ACTION_DIM} values, got shape {action.shape}")
+    if action.shape not in ((ACTION_DIM,), (ACTION_DIM + LATERAL_DIM,)):
+        raise ValueError(f"action: expected {ACTION_DIM} (or {ACTION_DIM + LATERAL_DIM} with "
+                         f"the lateral differentials) values, got shape {action.shape}")
     if not np.all(np.isfinite(action)):
         raise ValueError(f"action: values must be finite, got {action.tolist()}")
-    pairs = {"f": ik_polar_one(action[0], action[1]), "b": ik_polar_one(action[2], action[3])}
     q = np.zeros(R.NUM_MOTORS)
     clamped = np.zeros(len(R.LEGS), dtype=bool)
-    for k, leg in enumerate(R.LEGS):  # the two legs of a pair share the pair's target
-        q[R.HIP_INDEX[leg]], q[R.KNEE_INDEX[leg]], clamped[k] = pairs[leg[0]]
+    if action.shape[0] == ACTION_DIM:  # the two legs of a pair share the pair's target
+        pairs = {"f": ik_polar_one(action[0], action[1]), "b": ik_polar_one(action[2], action[3])}
+        for k, leg in enumerate(R.LEGS):
+            q[R.HIP_INDEX[leg]], q[R.KNEE_INDEX[leg]], clamped[k] = pairs[leg[0]]
+    else:
+        dr, steer = float(action[5]), float(action[6])
+        for k, leg in enumerate(R.LEGS):
+            side = 1.0 if leg[1] == "l" else -1.0
+            r, alpha = (action[0], action[1]) if leg[0] == "f" else (action[2], action[3])
+            alpha = SWING_CENTRE_RAD + (alpha - SWING_CENTRE_RAD) * (1.0 + side * steer)
+            q[R.HIP_INDEX[leg]], q[R.KNEE_INDEX[leg]], clamped[k] = ik_polar_one(
+                r + side * dr, alpha)
     beta = min(max(float(action[4]), -R.SPINE_LIMIT_RAD), R.SPINE_LIMIT_RAD)
     if spine_mode == "rigid":
         beta = 0.0

@@ -25,6 +25,7 @@ import numpy as np
 from stoch2_policy import action as A
 from stoch2_policy import observation as O
 from stoch2_policy.gait import BoundGait
+from stoch2_policy.lateral import LateralConfig
 from stoch2_policy.prior import PRIORS, RHYTHM_NAMES, Prior
 from stoch2_policy.rhythm import RhythmConfig
 from stoch2_sim import robot as R
@@ -55,6 +56,10 @@ class EnvConfig:
     rhythm_stride_min: float = 0.5  # 'rhythm': alpha-sweep scale at output -1
     rhythm_stride_max: float = 2.0  # at output +1 (0 gives the geometric mean)
     spine_torque_limit_nm: float = 7.0  # [N m] spine motors' torque limit (SimConfig's)
+    lateral_kp_roll: float = 0.0  # [m/rad] lateral stabiliser (lateral.py; 0 gains: off)
+    lateral_kd_roll: float = 0.0  # [m s/rad]
+    lateral_kp_yaw: float = 0.0  # [1/rad]
+    lateral_kd_yaw: float = 0.0  # [s/rad]
 
     def __post_init__(self):
         if self.prior not in PRIORS:
@@ -88,13 +93,16 @@ class EnvConfig:
         """The prior the policy's output acts on; its rhythm steps every `control_dt_s` [s]
         (default: the simulator's default control period, which the env runs)."""
         rhythm = None
+        dt = {} if control_dt_s is None else {"control_dt_s": control_dt_s}
         if self.prior == "rhythm":
-            dt = {} if control_dt_s is None else {"control_dt_s": control_dt_s}
             rhythm = RhythmConfig(frequency_min_hz=self.rhythm_frequency_min_hz,
                                   frequency_max_hz=self.rhythm_frequency_max_hz,
                                   stride_min=self.rhythm_stride_min,
                                   stride_max=self.rhythm_stride_max, **dt)
-        return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm)
+        lateral = LateralConfig(kp_roll_m_per_rad=self.lateral_kp_roll,
+                                kd_roll_m_s_per_rad=self.lateral_kd_roll,
+                                kp_yaw=self.lateral_kp_yaw, kd_yaw_s=self.lateral_kd_yaw, **dt)
+        return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm, lateral)
 
 
 def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
@@ -157,12 +165,13 @@ class Stoch2BoundEnv(gym.Env):
 
     def _observe(self, state) -> np.ndarray:
         command = self.v_des if self.config.speed_command else None
-        return O.policy_input(O.from_state(state), self._prior.observation(), command)
+        self._obs34 = O.from_state(state)  # the lateral stabiliser reads its quaternion
+        return O.policy_input(self._obs34, self._prior.observation(), command)
 
     def step(self, action):
         """One control step; returns (obs, reward, terminated, truncated, info)."""
         sim = self._sim
-        physical = self._prior.action(action, sim.state.time_s)
+        physical = self._prior.action(action, sim.state.time_s, self._obs34)
         state = sim.step(A.joint_targets(physical, self.config.spine).position)
         self._steps += 1
         x = float(state.base_position[0])

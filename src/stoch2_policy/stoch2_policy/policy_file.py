@@ -207,7 +207,7 @@ class PolicyController:
         command = self.v_des if self.takes_command else None
         x = O.policy_input(observation, self.prior.observation(), command)
         out = self.actor(torch.as_tensor(x, dtype=torch.float32)).numpy()
-        return self.prior.action(out, time_s)
+        return self.prior.action(out, time_s, observation)
 
 
 def load_policy(path: Path) -> PolicyController:

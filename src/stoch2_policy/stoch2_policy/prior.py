@@ -9,6 +9,9 @@ a Prior and call it once per control step. Output layouts (k = output_dim):
   the scripted bound's action at sim time t (the released policies);
 - 'rhythm' (7): the same residual on the rhythm generator's action at its phase phi_t,
   then the generator's frequency and its stride scale (rhythm.py: the step order).
+
+A prior may carry the lateral stabiliser (lateral.py): its physical action is then 7-D,
+the five and the left-right differentials the stabiliser takes from the observation.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import numpy as np
 
 from stoch2_policy import action as A
 from stoch2_policy.gait import BoundGait
+from stoch2_policy.lateral import LateralConfig, LateralStabilizer
 from stoch2_policy.rhythm import RhythmConfig, RhythmGenerator
 
 PRIORS = ("scripted", "none", "rhythm")
@@ -34,7 +38,7 @@ class Prior:
     """Policy output -> physical 5-D action for one prior; holds the rhythm's phase."""
 
     def __init__(self, kind: str, residual_scale: float = 0.5, gait: BoundGait | None = None,
-                 rhythm: RhythmConfig | None = None):
+                 rhythm: RhythmConfig | None = None, lateral: LateralConfig | None = None):
         if kind not in PRIORS:
             raise ValueError(f"prior must be one of {list(PRIORS)}, got {kind!r}")
         self.kind = kind
@@ -43,6 +47,8 @@ class Prior:
         self.rhythm = RhythmGenerator(rhythm, self.gait) if kind == "rhythm" else None
         self.frequency_hz = self.gait.frequency_hz if kind == "scripted" else float("nan")
         """The generator's frequency of the last step [Hz] (the fixed clock for 'scripted')."""
+        self.lateral = (LateralStabilizer(lateral) if lateral is not None and lateral.active
+                        else None)
 
     @property
     def output_names(self) -> tuple[str, ...]:
@@ -69,7 +75,9 @@ class Prior:
         return self.rhythm is not None
 
     def reset(self) -> None:
-        """Restart the rhythm's phase (nothing else has state)."""
+        """Restart the rhythm's phase and the lateral stabiliser (nothing else has state)."""
+        if self.lateral:
+            self.lateral.reset()
         if self.rhythm:
             self.rhythm.reset()
             self.frequency_hz = float("nan")
@@ -78,8 +86,19 @@ class Prior:
         """Inputs the prior adds to the observation: (sin phi, cos phi), or none."""
         return self.rhythm.observation() if self.rhythm else np.zeros(0, dtype=np.float32)
 
-    def action(self, output: np.ndarray, time_s: float) -> np.ndarray:
-        """One control step: the policy's raw output -> physical 5-D action (advances phi)."""
+    def action(self, output: np.ndarray, time_s: float,
+               observation: np.ndarray | None = None) -> np.ndarray:
+        """One control step: the policy's raw output -> physical 5-D action (advances phi);
+        7-D with the lateral differentials from `observation`'s quaternion when the prior
+        carries the stabiliser."""
+        physical = self._sagittal(output, time_s)
+        if self.lateral is None:
+            return physical
+        if observation is None:
+            raise ValueError("a prior with the lateral stabiliser needs the observation")
+        return self.lateral.extend(physical, observation)
+
+    def _sagittal(self, output: np.ndarray, time_s: float) -> np.ndarray:
         out = np.asarray(output, dtype=float)
         if out.shape != (self.output_dim,):
             raise ValueError(f"policy output: expected {self.output_dim} values for prior "
@@ -102,8 +121,11 @@ class Prior:
         generator = None
         if self.rhythm:
             generator = {"kind": GENERATOR_KIND, **asdict(self.rhythm.config)}
-        return {"prior": self.kind, "residual_scale": self.residual_scale,
+        meta = {"prior": self.kind, "residual_scale": self.residual_scale,
                 "gait": asdict(self.gait) if self.gait else None, "generator": generator}
+        if self.lateral:  # absent: no stabiliser (and every file from before it)
+            meta["lateral"] = asdict(self.lateral.config)
+        return meta
 
     @classmethod
     def from_metadata(cls, meta: dict) -> Prior:
@@ -111,6 +133,8 @@ class Prior:
         kind = meta.get("prior")
         if kind not in PRIORS:
             raise ValueError(f"prior is {kind!r}, this stack knows {list(PRIORS)}")
+        lateral = meta.get("lateral")
+        lateral = None if lateral is None else _build(LateralConfig, lateral, "lateral")
         if kind == "none":
             scale, gait = 0.0, None
         else:
@@ -122,12 +146,12 @@ class Prior:
         if kind != "rhythm":
             if generator is not None:
                 raise ValueError(f"generator is {generator!r} for prior {kind!r}, needs null")
-            return cls(kind, scale, gait)
+            return cls(kind, scale, gait, lateral=lateral)
         if not isinstance(generator, dict) or generator.get("kind") != GENERATOR_KIND:
             got = generator.get("kind") if isinstance(generator, dict) else generator
             raise ValueError(f"generator.kind is {got!r}, this stack knows {GENERATOR_KIND!r}")
         fields = {k: v for k, v in generator.items() if k != "kind"}
-        return cls(kind, scale, gait, _build(RhythmConfig, fields, "generator"))
+        return cls(kind, scale, gait, _build(RhythmConfig, fields, "generator"), lateral)
 
 
 def _build(cls, fields, name: str):

@@ -4,7 +4,10 @@
     python -m stoch2_policy.sweep FILE.yaml --address 10.0.0.5:6379      # a Ray cluster
 
 The file names the settings every run shares (`settings:`) and the grid (`grid:`, a
-list of values per setting; the runs are every combination). Setting names are those
+list of values per setting; the runs are every combination). `points:` (a list of
+mappings of settings) adds explicit points that vary together, e.g. each seed with its
+own parent policy; the runs are then every grid combination with every point. A
+point's `name` (not a setting) names its runs' folders instead of its values. Setting names are those
 of stoch2_policy.train_config (`spine`, `seed`, `v_des`, `steps`, `envs`, `ppo.lr`, ...).
 
 Each run is a Ray task that asks for `envs` CPUs and runs `python -m stoch2_policy.train`
@@ -34,7 +37,7 @@ import yaml
 
 from stoch2_policy.train_config import SettingError, TrainConfig, apply_settings
 
-FILE_KEYS = ("settings", "grid", "out")
+FILE_KEYS = ("settings", "grid", "points", "out")
 
 
 @dataclass(frozen=True)
@@ -62,20 +65,35 @@ def load_sweep(path: Path) -> tuple[list[Run], Path | None]:
     for name, values in grid.items():
         if not isinstance(values, list) or not values:
             raise SettingError(f"sweep file {path}: grid setting {name!r} needs a non-empty list")
-    runs = [_run(spec.get("settings") or {}, dict(zip(grid, combo, strict=True)), path)
-            for combo in itertools.product(*grid.values())]
+    points = spec.get("points")
+    if points is None:
+        points = [{}]
+    elif not (isinstance(points, list) and points
+              and all(isinstance(p, dict) and p for p in points)):
+        raise SettingError(f"sweep file {path}: points needs a list of non-empty mappings of "
+                           "settings")
+    runs = [_run(spec.get("settings") or {}, dict(zip(grid, combo, strict=True)), path, point)
+            for combo in itertools.product(*grid.values()) for point in points]
+    names = [run.name for run in runs]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise SettingError(f"sweep file {path}: two runs would share the folder {twice[0]!r}")
     out = Path(spec["out"]) if spec.get("out") else None
     return runs, out
 
 
-def _run(settings: dict, point: dict, path: Path) -> Run:
+def _run(settings: dict, combo: dict, path: Path, extra: dict | None = None) -> Run:
+    extra = dict(extra or {})
+    label = extra.pop("name", None)
+    point = {**combo, **extra}
     merged = {**settings, **point}
     try:
         config = apply_settings(TrainConfig(envs=1), merged)
     except SettingError as exc:
         raise SettingError(f"sweep file {path}: {exc}") from exc
     merged.setdefault("envs", 1)
-    name = "_".join(f"{k}-{v}" for k, v in point.items()) or "run"
+    shown = {**combo, "name": label} if label is not None else point
+    name = "_".join(f"{v}" if k == "name" else f"{k}-{v}" for k, v in shown.items()) or "run"
     return Run(name=name.replace("/", "-").replace(" ", ""), settings=merged, point=point,
                cpus=config.envs, steps=config.steps)
 

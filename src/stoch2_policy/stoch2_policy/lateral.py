@@ -1,0 +1,102 @@
+"""Lateral stabiliser: roll and heading, which the study's sagittal 5-D action cannot reach.
+
+The bound's action gives both legs of a pair the same foot target, so nothing the policy
+outputs makes a left-right difference: roll and yaw are driven only by disturbances, and a
+long run tips over sideways or turns off its heading (docs/study/claims.md, endurance).
+This layer splits the sagittal decomposition of Raibert's hoppers the other way round: the
+policy keeps the bound (pitch, height, speed, rhythm) and a fixed PD law adds two
+left-right differentials from the IMU orientation alone:
+
+- roll: dr = clip(-(kp_roll * roll + kd_roll * roll_rate), +-max_dr_m), added to the leg
+  length r of the left legs and taken from the right ones (the low side pushes up);
+- heading: s = clip(kp_yaw * e + kd_yaw * yaw_rate, +-max_steer), e = yaw - yaw at the
+  first step, scales the left pairs' alpha swing about the gait's centre by (1 + s) and
+  the right pairs' by (1 - s) (the outer side's longer stride turns the body back).
+
+Rates are differences of the IMU angles over one control period (the layer is controller
+state like the rhythm's phase; `reset` restarts it). Its inputs are the observation's
+quaternion, so training, in-process evaluation and policy_node compute the same offsets
+bit for bit. Zero gains (the default, and every policy file without a `lateral` entry)
+leave the action exactly as it was.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from stoch2_sim.geometry import rpy_of
+
+LATERAL_NAMES = ("lateral.dr_m", "lateral.steer")
+"""The two differentials the layer appends to the physical 5-D action."""
+QUAT = slice(30, 34)  # the quaternion (x, y, z, w) in the 34-D observation
+
+
+@dataclass(frozen=True)
+class LateralConfig:
+    """Gains and limits of the lateral stabiliser (all zero gains: off)."""
+
+    kp_roll_m_per_rad: float = 0.0  # [m/rad] leg-length difference per rad of roll
+    kd_roll_m_s_per_rad: float = 0.0  # [m s/rad] per rad/s of roll rate
+    kp_yaw: float = 0.0  # [1/rad] swing scale difference per rad of heading error
+    kd_yaw_s: float = 0.0  # [s/rad] per rad/s of yaw rate
+    max_dr_m: float = 0.02  # [m] largest leg-length difference (each side)
+    max_steer: float = 0.3  # largest swing scale difference (each side)
+    control_dt_s: float = 0.01  # [s] control period the rates are taken over
+
+    def __post_init__(self):
+        for name in ("kp_roll_m_per_rad", "kd_roll_m_s_per_rad", "kp_yaw", "kd_yaw_s",
+                     "max_dr_m", "max_steer", "control_dt_s"):
+            value = getattr(self, name)
+            number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not (number and math.isfinite(value)):
+                raise ValueError(f"lateral {name} must be a finite number, got {value!r}")
+        for name in ("max_dr_m", "max_steer", "control_dt_s"):
+            if getattr(self, name) < 0 or (name == "control_dt_s" and self.control_dt_s == 0):
+                raise ValueError(f"lateral {name} must be > 0, got {getattr(self, name)!r}")
+
+    @property
+    def active(self) -> bool:
+        """Whether any gain is non-zero."""
+        return any((self.kp_roll_m_per_rad, self.kd_roll_m_s_per_rad, self.kp_yaw,
+                    self.kd_yaw_s))
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class LateralStabilizer:
+    """The PD law of `LateralConfig` with its state (last roll and yaw, heading reference)."""
+
+    def __init__(self, config: LateralConfig):
+        self.config = config
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the last angles; the next step's heading becomes the reference."""
+        self._last: tuple[float, float] | None = None
+        self.heading_ref = 0.0
+
+    def offsets(self, quat_xyzw) -> tuple[float, float]:
+        """(dr_m, steer) for this control step from the IMU quaternion (x, y, z, w)."""
+        c = self.config
+        roll, _, yaw = rpy_of(quat_xyzw)
+        if self._last is None:
+            self._last, self.heading_ref = (roll, yaw), yaw
+        roll_rate = (roll - self._last[0]) / c.control_dt_s
+        yaw_rate = _wrap(yaw - self._last[1]) / c.control_dt_s
+        self._last = (roll, yaw)
+        dr = -(c.kp_roll_m_per_rad * roll + c.kd_roll_m_s_per_rad * roll_rate)
+        steer = c.kp_yaw * _wrap(yaw - self.heading_ref) + c.kd_yaw_s * yaw_rate
+        return (min(max(dr, -c.max_dr_m), c.max_dr_m),
+                min(max(steer, -c.max_steer), c.max_steer))
+
+    def extend(self, physical: np.ndarray, observation: np.ndarray) -> np.ndarray:
+        """The physical 5-D action with (dr_m, steer) appended (7-D), from the observation's
+        quaternion; the 5-D action itself when the layer is off."""
+        if not self.config.active:
+            return physical
+        return np.append(physical, self.offsets(observation[QUAT]))
