@@ -87,6 +87,9 @@ def _run(settings: dict, combo: dict, path: Path, extra: dict | None = None) -> 
     label = extra.pop("name", None)
     point = {**combo, **extra}
     merged = {**settings, **point}
+    parent = merged.get("init_from")
+    if parent and Path(str(parent)).is_file():  # a file: the same one from any worker's cwd
+        merged["init_from"] = str(Path(str(parent)).resolve())
     try:
         config = apply_settings(TrainConfig(envs=1), merged)
     except SettingError as exc:
