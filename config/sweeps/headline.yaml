@@ -26,13 +26,13 @@ settings:
 points:
   - {name: spine7_seed0, spine: active, seed: 0, init_from: spine_rhythm}
   - {name: rigid_seed0, spine: rigid, seed: 0, init_from: rigid_rhythm}
-  - {name: spine16_seed0, spine: active, spine_torque_limit_nm: 16.0, seed: 0,
-     init_from: docs/study/policies/spine16_rhythm_seed0.pt}
   - {name: spine7_seed1, spine: active, seed: 1, init_from: docs/study/policies/spine7_rhythm_seed1.pt}
   - {name: rigid_seed1, spine: rigid, seed: 1, init_from: docs/study/policies/rigid_rhythm_seed1.pt}
-  - {name: spine16_seed1, spine: active, spine_torque_limit_nm: 16.0, seed: 1,
-     init_from: docs/study/policies/spine16_rhythm_seed1.pt}
   - {name: spine7_seed2, spine: active, seed: 2, init_from: docs/study/policies/spine7_rhythm_seed2.pt}
   - {name: rigid_seed2, spine: rigid, seed: 2, init_from: docs/study/policies/rigid_rhythm_seed2.pt}
+  - {name: spine16_seed0, spine: active, spine_torque_limit_nm: 16.0, seed: 0,
+     init_from: docs/study/policies/spine16_rhythm_seed0.pt}
+  - {name: spine16_seed1, spine: active, spine_torque_limit_nm: 16.0, seed: 1,
+     init_from: docs/study/policies/spine16_rhythm_seed1.pt}
   - {name: spine16_seed2, spine: active, spine_torque_limit_nm: 16.0, seed: 2,
      init_from: docs/study/policies/spine16_rhythm_seed2.pt}
