@@ -109,6 +109,40 @@ def test_study_runs_through_the_graph_and_writes_its_table(tmp_path):
         rebuild(config, tmp_path / "empty")
 
 
+def test_study_runs_several_seeds_per_model_in_parallel_graphs_and_rebuilds(tmp_path):
+    from stoch2_analysis.study import StudyConfig, rebuild, run_study
+
+    config = StudyConfig(speeds=(1.0,), trials=1, seconds=1.0, models=("active",),
+                         policies={"active": ("spine_rhythm", "spine")}, tiles=False,
+                         workers=2)
+    results = run_study(config, tmp_path)
+    entry = results["active"][1.0]
+    assert [t["policy"] for t in entry["trials"]] == ["spine_rhythm", "spine"]
+    assert entry["controller"] == "spine_rhythm, spine"
+    for label in ("spine_rhythm", "spine"):
+        assert (tmp_path / "active" / "v1" / label / "trial0" / "bag" / "metadata.yaml").is_file()
+    again = rebuild(config, tmp_path)["active"][1.0]
+    assert sorted((t["policy"], t["cot"]) for t in again["trials"]) == sorted(
+        (t["policy"], t["cot"]) for t in entry["trials"])
+
+
+def test_a_study_file_names_what_is_wrong(tmp_path):
+    from stoch2_analysis.study import load_study_file
+
+    path = tmp_path / "study.yaml"
+    path.write_text("models: {active: [spine_rhythm, spine]}\nspeeds: [1.5]\ntrials: 2\n")
+    config, out = load_study_file(path)
+    assert config.policies == {"active": ("spine_rhythm", "spine")} and config.speeds == (1.5,)
+    assert config.models == ("active",) and out is None
+    for text, match in (("model: {}\n", "unknown key 'model'"),
+                        ("models: {limp: [spine]}\n", "model 'limp'"),
+                        ("models: {rigid: []}\n", "needs a list of policies"),
+                        ("models: {rigid: [nope.pt]}\n", "policy 'nope.pt' of 'rigid' not found")):
+        path.write_text(text)
+        with pytest.raises(ValueError, match=match):
+            load_study_file(path)
+
+
 def test_gait_gif_and_tiles_are_written(tmp_path):
     import imageio.v2 as imageio
 

@@ -33,7 +33,10 @@ STATS = (
 
 def trial(policy: str, spine: str, v_des: float, seconds: float, seed: int) -> dict:
     """One trial's metrics, labelled with its policy."""
-    config = EvalConfig(controller=policy, spine=spine, v_des=v_des, seconds=seconds, seed=seed)
+    config = EvalConfig.trained(policy, v_des=v_des, seconds=seconds, seed=seed)
+    if config.spine != spine:
+        raise ValueError(f"policy {policy} was trained with spine {config.spine!r}, "
+                         f"compared as {spine!r}")
     metrics = summarize(run_trial(config.sim_config(0), make_controller(policy, v_des), seconds))
     return {k: v for k, v in metrics.items() if k != "peak_torque_nm"} | {"policy": policy}
 

@@ -24,16 +24,10 @@ from stoch2_analysis.summary import summarize
 from stoch2_policy.controllers import RELEASED_POLICIES, make_controller
 
 
-def spine_of(controller: str) -> str:
-    """The spine mode a controller was trained with (its policy file's; 'active' for the
-    scripted bound)."""
-    return getattr(make_controller(controller), "metadata", {}).get("spine", "active")
-
-
-def trial(controller: str, spine: str, v_des: float, seconds: float, seed: int) -> dict:
-    """One long trial: fell?, when, speed, yaw drift."""
-    config = EvalConfig(controller=controller, spine=spine, v_des=v_des, seconds=seconds,
-                        seed=seed)
+def trial(controller: str, v_des: float, seconds: float, seed: int) -> dict:
+    """One long trial on the robot the controller was trained for: fell?, when, speed,
+    yaw drift."""
+    config = EvalConfig.trained(controller, v_des=v_des, seconds=seconds, seed=seed)
     trace = run_trial(config.sim_config(0), make_controller(controller, v_des), seconds)
     metrics = summarize(trace)
     return {"controller": controller, "v_des": v_des, "seed": seed, "fell": bool(trace.fell),
@@ -46,7 +40,7 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
     """Every (controller, speed, seed) trial, spread over `workers` processes."""
     from tqdm import tqdm
 
-    jobs = [(c, spine_of(c), v, seconds, s)
+    jobs = [(c, v, seconds, s)
             for c in controllers for v in speeds for s in range(trials)]
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(trial, *job) for job in jobs]

@@ -31,11 +31,29 @@ class EvalConfig:
     trials: int = 1
     seed: int = 0  # trial k uses seed + k
     start_noise_rad: float = 0.01  # [rad] start-pitch noise so that trials differ
+    spine_torque_limit_nm: float = SimConfig.spine_torque_limit_nm  # [N m] the spine motors'
 
     def sim_config(self, trial: int = 0) -> SimConfig:
         """The simulator settings of trial `trial`."""
         return SimConfig(spine_mode=self.spine, seed=self.seed + trial,
-                         start_noise_rad=self.start_noise_rad)
+                         start_noise_rad=self.start_noise_rad,
+                         spine_torque_limit_nm=self.spine_torque_limit_nm)
+
+    @classmethod
+    def trained(cls, controller: str, **settings) -> EvalConfig:
+        """An evaluation of `controller` on the robot it was trained for: the spine mode and
+        spine torque limit its policy file records (the defaults for the scripted bound and
+        files that record none); `settings` set the other fields."""
+        return cls(controller=controller, **trained_robot(controller), **settings)
+
+
+def trained_robot(controller: str) -> dict:
+    """{'spine', 'spine_torque_limit_nm'} a controller was trained with."""
+    meta = getattr(make_controller(controller), "metadata", {})
+    env = meta.get("env_config") or {}
+    return {"spine": meta.get("spine", "active"),
+            "spine_torque_limit_nm": float(env.get("spine_torque_limit_nm",
+                                                   SimConfig.spine_torque_limit_nm))}
 
 
 def run_trial(sim_config: SimConfig, controller: Controller, seconds: float,

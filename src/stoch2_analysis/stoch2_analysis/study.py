@@ -1,21 +1,30 @@
 """The spine-versus-rigid study in one command, through the node graph, bags kept.
 
     python -m stoch2_analysis.study --speeds 0.5 1.0 1.5 2.0 2.5 --trials 5 --out runs/study
+    python -m stoch2_analysis.study --file config/study/headline_7nm.yaml   # seeds per model
 
-For each model (active spine, rigid) and target speed, `trials` runs of `seconds` go
-through sim, policy and recorder; the table (mean +- std over trials) and the plots
-(CoT, stride length and peak torque against speed; torque profiles) come from the bags.
-The controller of a (model, speed) is, in this order: a per-speed policy
-stoch2_policy/policies/<spine|rigid>_v<speed>.pt (the study's way), the model's
-speed-conditioned policy <spine|rigid>_cmd.pt commanded to that speed (ours: one policy
-per model), else the model's fixed-speed policy; the table says which ran.
+For each model (active spine, rigid), target speed and policy, `trials` runs of `seconds`
+go through sim, policy and recorder; the table (mean +- std over trials) and the plots
+(CoT, stride length and peak torque against speed; torque profiles) come from the bags,
+and each claim's 95 % interval is a bootstrap over the policies (training seeds), then
+the trials (uncertainty.py). Each run's robot is the one its policy was trained for (spine
+mode and spine torque limit from the policy file).
+
+The policies of a model are, in this order: those the study file lists (one per training
+seed), a per-speed policy stoch2_policy/policies/<spine|rigid>_v<speed>.pt (the study's
+way), the model's speed-conditioned policy <spine|rigid>_cmd.pt commanded to that speed
+(ours: one policy per model), else the model's fixed-speed policy; the table says which
+ran. `workers` graphs run at once, each on its own ROS domain (DDS on loopback).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import os
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,11 +32,11 @@ import numpy as np
 import yaml
 
 from stoch2_analysis.demo import run_graph
-from stoch2_analysis.evaluate import EvalConfig
+from stoch2_analysis.evaluate import EvalConfig, trained_robot
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
 from stoch2_analysis.summary import METRIC_LABELS, summarize
-from stoch2_analysis.trace import read_trace
+from stoch2_analysis.trace import Trace, read_trace
 from stoch2_analysis.uncertainty import intervals
 from stoch2_policy.controllers import policy_path
 from stoch2_sim import robot as R
@@ -48,7 +57,41 @@ class StudyConfig:
     models: tuple[str, ...] = ("active", "rigid")
     template: str = "config/demo.yaml"
     overrides: dict = field(default_factory=dict)  # model -> controller (tests, baselines)
+    policies: dict = field(default_factory=dict)  # model -> controllers, one per training seed
     tiles: bool = True  # gait GIF and tiles per model at the middle speed
+    workers: int = 1  # graphs at once (each on its own ROS domain)
+    title: str = "Spine versus rigid"
+
+
+STUDY_FILE_KEYS = ("speeds", "trials", "seconds", "models", "workers", "title", "tiles",
+                   "out")
+
+
+def load_study_file(path: Path) -> tuple[StudyConfig, Path | None]:
+    """A study file (YAML): speeds, trials, seconds, workers, title, tiles, out, and
+    models: {active: [policy, ...], rigid: [...]}; ValueError naming what is wrong."""
+    spec = yaml.safe_load(Path(path).read_text()) or {}
+    unknown = sorted(set(spec) - set(STUDY_FILE_KEYS))
+    if unknown:
+        raise ValueError(f"study file {path}: unknown key {unknown[0]!r} "
+                         f"(known: {', '.join(STUDY_FILE_KEYS)})")
+    models = spec.get("models") or {}
+    for model, policies in models.items():
+        if model not in MODELS:
+            raise ValueError(f"study file {path}: model {model!r} is not one of {list(MODELS)}")
+        if not (isinstance(policies, list) and policies):
+            raise ValueError(f"study file {path}: model {model!r} needs a list of policies")
+        for policy in policies:
+            if not policy_path(str(policy)).is_file():
+                raise ValueError(f"study file {path}: policy {policy!r} of {model!r} not found")
+    d = StudyConfig()
+    config = StudyConfig(
+        speeds=tuple(float(v) for v in spec.get("speeds", d.speeds)),
+        trials=int(spec.get("trials", d.trials)), seconds=float(spec.get("seconds", d.seconds)),
+        models=tuple(models) or d.models, workers=int(spec.get("workers", d.workers)),
+        policies={m: tuple(str(p) for p in ps) for m, ps in models.items()},
+        title=str(spec.get("title", d.title)), tiles=bool(spec.get("tiles", d.tiles)))
+    return config, (Path(spec["out"]) if spec.get("out") else None)
 
 
 def controller_for(model: str, speed: float, config: StudyConfig) -> str:
@@ -62,6 +105,19 @@ def controller_for(model: str, speed: float, config: StudyConfig) -> str:
     return conditioned if policy_path(conditioned).is_file() else MODELS[model]
 
 
+def controllers_for(model: str, speed: float, config: StudyConfig) -> list[str]:
+    """The policies a (model, speed) runs: the study file's seeds, else controller_for's one."""
+    return list(config.policies.get(model) or [controller_for(model, speed, config)])
+
+
+def labels_of(controllers: list[str]) -> list[str]:
+    """Short unique names of controllers (file stems, else parent/stem)."""
+    stems = [Path(c).stem for c in controllers]
+    if len(set(stems)) == len(stems):
+        return stems
+    return [f"{Path(c).parent.name}-{Path(c).stem}" for c in controllers]
+
+
 STUDY_CLAIMS = {  # the published study's headline comparisons (docs: shared facts)
     "cot_ratio_rigid_to_spine": 2.0,
     "stride_gain_at_1.5_percent": 200.0,
@@ -71,36 +127,82 @@ STUDY_CLAIMS = {  # the published study's headline comparisons (docs: shared fac
 }
 
 
+def _trial_folder(out: Path, model: str, speed: float, label: str | None, trial: int) -> Path:
+    base = out / model / f"v{speed:g}"
+    return (base / label if label else base) / f"trial{trial}"
+
+
+def _jobs(config: StudyConfig, out: Path) -> list[tuple]:
+    """(model, speed, controller, label, trial, folder) of every run."""
+    jobs = []
+    for model in config.models:
+        for speed in config.speeds:
+            controllers = controllers_for(model, speed, config)
+            labels = labels_of(controllers)
+            nested = len(controllers) > 1
+            for controller, label in zip(controllers, labels, strict=True):
+                for trial in range(config.trials):
+                    folder = _trial_folder(out, model, speed, label if nested else None, trial)
+                    jobs.append((model, speed, controller, label, trial, folder))
+    return jobs
+
+
+def _eval_config(model: str, speed: float, controller: str, trial: int,
+                 seconds: float) -> EvalConfig:
+    """A study run on the robot `controller` was trained for, as `model`."""
+    limit = trained_robot(controller)["spine_torque_limit_nm"]
+    return EvalConfig(controller=controller, spine=model, v_des=speed, seconds=seconds,
+                      seed=trial, spine_torque_limit_nm=limit)
+
+
+def _graph_job(job: tuple, seconds: float, template: str) -> tuple[dict, Trace]:
+    model, speed, controller, label, trial, folder = job
+    result, trace = run_graph(_eval_config(model, speed, controller, trial, seconds), folder,
+                              Path(template))
+    return {**result["per_trial"][0], "policy": label}, trace
+
+
+def _own_domain(free) -> None:
+    """Pool initialiser: this worker's graphs run on a ROS domain of their own."""
+    os.environ["ROS_DOMAIN_ID"] = str(free.get())
+
+
 def run_study(config: StudyConfig, out: Path) -> dict:
     """Run every trial; returns {model: {speed: {"trials": [...], "controller": ...}}}."""
     from tqdm import tqdm
 
+    jobs = _jobs(config, out)
     results: dict = {}
     traces: dict = {}
-    bar = tqdm(total=len(config.models) * len(config.speeds) * config.trials, unit="trial",
-               desc="study", dynamic_ncols=True)
-    for model in config.models:
-        for speed in config.speeds:
-            controller = controller_for(model, speed, config)
-            runs = []
-            for trial in range(config.trials):
-                ev = EvalConfig(controller=controller, spine=model, v_des=speed,
-                                seconds=config.seconds, seed=trial)
-                result, trace = run_graph(ev, out / model / f"v{speed:g}" / f"trial{trial}",
-                                          Path(config.template))
-                runs.append(result["per_trial"][0])
-                traces.setdefault((model, speed), trace)
-                bar.update()
-                bar.write(f"study: {model} v_des {speed:g} trial {trial}: "
-                          f"{result['mean_speed_mps']:.3f} m/s"
-                          + (" (fell)" if result["falls"] else ""))
-            results.setdefault(model, {})[speed] = {"controller": controller, "trials": runs}
+    bar = tqdm(total=len(jobs), unit="trial", desc="study", dynamic_ncols=True)
+    base = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    free = multiprocessing.Manager().Queue()
+    for k in range(max(1, config.workers)):
+        free.put((base + k) % 233)
+    with ProcessPoolExecutor(max(1, config.workers), initializer=_own_domain,
+                             initargs=(free,)) as pool:
+        futures = [pool.submit(_graph_job, job, config.seconds, config.template)
+                   for job in jobs]
+        for job, future in zip(jobs, futures, strict=True):
+            model, speed, controller, label, trial, _ = job
+            metrics, trace = future.result()
+            entry = results.setdefault(model, {}).setdefault(speed, {"trials": []})
+            entry["trials"].append(metrics)
+            entry.setdefault("policies", [])
+            if controller not in entry["policies"]:
+                entry["policies"].append(controller)
+            entry["controller"] = ", ".join(labels_of(entry["policies"]))
+            traces.setdefault((model, speed), trace)
+            bar.update()
+            bar.write(f"study: {model} v_des {speed:g} {label} trial {trial}: "
+                      f"{metrics['mean_speed_mps']:.3f} m/s" + (" (fell)" if metrics["fell"]
+                                                               else ""))
     bar.close()
     if config.tiles:
         mid = config.speeds[len(config.speeds) // 2]
         for model in config.models:
-            render_gif(EvalConfig(controller=controller_for(model, mid, config), spine=model,
-                                  v_des=mid, seconds=2.5), out / f"gait_{model}.gif",
+            first = controllers_for(model, mid, config)[0]
+            render_gif(_eval_config(model, mid, first, 0, 2.5), out / f"gait_{model}.gif",
                        tiles=out / f"tiles_{model}_v{mid:g}.png")
     write_outputs(results, traces, config, out)
     return results
@@ -112,17 +214,22 @@ def rebuild(config: StudyConfig, out: Path) -> dict:
     traces: dict = {}
     for model in config.models:
         for speed in config.speeds:
-            folders = sorted((out / model / f"v{speed:g}").glob("trial*"))
+            base = out / model / f"v{speed:g}"
+            folders = sorted(base.glob("trial*")) + sorted(base.glob("*/trial*"))
             if not folders:
                 continue
-            runs = []
+            runs, controllers = [], []
             for folder in folders:
                 trace = read_trace(folder / "bag")
-                runs.append(summarize(trace))
+                params = yaml.safe_load((folder / "params.yaml").read_text())
+                controller = params["policy_node"]["ros__parameters"]["controller"]
+                label = folder.parent.name if folder.parent != base else Path(controller).stem
+                runs.append({**summarize(trace), "policy": label})
+                controllers += [controller] if controller not in controllers else []
                 traces.setdefault((model, speed), trace)
-            params = yaml.safe_load((folders[0] / "params.yaml").read_text())
-            controller = params["policy_node"]["ros__parameters"]["controller"]
-            results.setdefault(model, {})[speed] = {"controller": controller, "trials": runs}
+            results.setdefault(model, {})[speed] = {
+                "controller": ", ".join(labels_of(controllers)), "policies": controllers,
+                "trials": runs}
     if not results:
         raise ValueError(f"{out}: no study bags (model/v<speed>/trial<k>/bag) to rebuild from")
     write_outputs(results, traces, config, out)
@@ -208,7 +315,7 @@ def write_outputs(results: dict, traces: dict, config: StudyConfig, out: Path) -
             cells = [f"{m:.3f} ± {s:.3f}" for m, s in (_stats(entry["trials"], k)
                                                       for k in TABLE_KEYS)]
             falls = sum(bool(r["fell"]) for r in entry["trials"])
-            rows.append(f"| {model} | {speed:g} | {Path(entry['controller']).name} | {falls} | "
+            rows.append(f"| {model} | {speed:g} | {_shown(entry['controller'])} | {falls} | "
                         + " | ".join(cells) + " |")
     plots = plot_against_speed(results, out)
     mid = config.speeds[len(config.speeds) // 2]
@@ -219,9 +326,14 @@ def write_outputs(results: dict, traces: dict, config: StudyConfig, out: Path) -
     (out / "comparison.json").write_text(json.dumps(ours, indent=2, default=str) + "\n")
     claims = ["", "## Against the study", "", *comparison_rows(ours), ""] if ours else []
     tiles = [f"![{p.stem}]({p.name})" for p in sorted(out.glob("tiles_*.png"))]
-    (out / "table.md").write_text("\n".join(["# Spine versus rigid", "", *rows, *claims, ""]
+    (out / "table.md").write_text("\n".join([f"# {config.title}", "", *rows, *claims, ""]
                                             + [f"![{p.stem}]({p.name})" for p in plots]
                                             + tiles) + "\n")
+
+
+def _shown(controller: str) -> str:
+    """A controller as the table shows it (file names without their folders)."""
+    return ", ".join(Path(c.strip()).name for c in controller.split(","))
 
 
 AGAINST_SPEED = ("cot", "stride_length_m", "rms_leg_torque_nm", "leg_torque_at_limit_fraction")
@@ -274,22 +386,33 @@ def main(argv: list[str] | None = None) -> int:
                     help="no new runs: re-analyse the bags already under --out")
     ap.add_argument("--compare-only", action="store_true",
                     help="no runs, no bags: the claims and their intervals from OUT/results.json")
+    ap.add_argument("--file", type=Path, help="study file (YAML): the policies of each model "
+                    "(one per training seed), speeds, trials, seconds, workers, out")
+    ap.add_argument("--workers", type=int, default=d.workers, help="graphs at once")
     a = ap.parse_args(argv)
     if a.compare_only:
         return _compare_only(a.out)
     overrides = {m: a.controller for m in d.models} if a.controller else {}
     config = StudyConfig(speeds=tuple(a.speeds), trials=a.trials, seconds=a.seconds,
-                         overrides=overrides,
+                         overrides=overrides, workers=a.workers,
                          models=d.models if a.rebuild else tuple(a.models))
+    out = a.out
+    if a.file:
+        try:
+            config, file_out = load_study_file(a.file)
+        except (ValueError, OSError, yaml.YAMLError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        out = file_out if file_out and a.out == ap.get_default("out") else a.out
     if a.rebuild:
         try:
-            rebuild(config, a.out)
+            rebuild(config, out)
         except (ValueError, OSError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
     else:
-        run_study(config, a.out)
-    print(f"wrote {a.out / 'table.md'}")
+        run_study(config, out)
+    print(f"wrote {out / 'table.md'}")
     return 0
 
 
