@@ -17,4 +17,43 @@ def test_table_counts_falls_and_the_first_fall():
                                                  (True, 7.0, 0.0)])]
     row = table(results, 60.0)[2]
     # 2 of 3 fell, the first at 7 s; yaw mean -3.3, std 12.5, largest |drift| 20
-    assert row == "| c | 1 | 2/3 | 7.0 | 1.00 ± 0.00 | -3.3 ± 12.5 (20.0) |"
+    assert row == "| c | 1 | 2/3 | 7.0 | 1.00 ± 0.00 | -3.3 ± 12.5 (20.0) | in-process |"
+
+
+def test_through_the_graph_a_learned_policy_gives_the_in_process_figures(tmp_path):
+    import json
+
+    common = ["--controllers", "spine_rhythm", "--speeds", "2.0", "--seconds", "2.0",
+              "--trials", "1", "--workers", "1"]
+    assert main([*common, "--out", str(tmp_path / "ip")]) == 0
+    assert main([*common, "--graph", "--out", str(tmp_path / "g")]) == 0
+    ip, = json.loads((tmp_path / "ip" / "endurance.json").read_text())
+    graph, = json.loads((tmp_path / "g" / "endurance.json").read_text())
+    assert graph["graph"] and not ip["graph"]
+    assert (tmp_path / "g" / "graph" / "spine_rhythm" / "v2" / "trial0" / "bag").is_dir()
+    assert graph["fell"] == ip["fell"] and graph["seconds_run"] == ip["seconds_run"]
+    for key in ("mean_speed_mps", "yaw_drift_deg"):
+        assert abs(graph[key] - ip[key]) < 1e-6, key
+
+
+def test_until_fall_cuts_at_the_first_fallen_state():
+    import math
+    from dataclasses import replace
+
+    import numpy as np
+
+    from stoch2_analysis.endurance import until_fall
+    from stoch2_analysis.trace import Trace
+
+    n = 5
+    tipped = [math.sin(math.radians(20)), 0.0, 0.0, math.cos(math.radians(20))]  # roll 40 deg
+    orientation = np.array([[0, 0, 0, 1.0]] * 2 + [tipped] * 3)
+    trace = Trace(time_s=np.arange(n) * 0.01, position=np.zeros((n, 10)),
+                  velocity=np.zeros((n, 10)), effort=np.zeros((n, 10)), orientation=orientation,
+                  base_position=np.tile([0.0, 0.0, 0.3], (n, 1)), base_velocity=np.zeros((n, 3)))
+    cut = until_fall(trace)
+    assert cut.fell and len(cut.time_s) == 3 and cut.time_s[-1] == 0.02
+    head = replace(trace, **{k: getattr(trace, k)[:2] for k in (
+        "time_s", "position", "velocity", "effort", "orientation", "base_position",
+        "base_velocity")})
+    assert not until_fall(head).fell and len(until_fall(head).time_s) == 2

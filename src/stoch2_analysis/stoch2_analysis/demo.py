@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import os
 import shutil
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -76,6 +79,22 @@ def run_graph(config: EvalConfig, out: Path, template: Path,
     result["source"] = f"bag {bag}"
     result["topic_counts"] = {t: len(m) for t, m in read_bag(bag).items()}
     return result, trace
+
+
+def _own_domain(free) -> None:
+    """Pool initialiser: this worker's graphs run on a ROS domain of their own."""
+    os.environ["ROS_DOMAIN_ID"] = str(free.get())
+
+
+def graph_pool(workers: int) -> ProcessPoolExecutor:
+    """`workers` processes for run_graph, each on its own ROS domain (the current
+    ROS_DOMAIN_ID and the next ones), so that graphs running at once do not meet."""
+    workers = max(1, workers)
+    base = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    free = multiprocessing.Manager().Queue()
+    for k in range(workers):
+        free.put((base + k) % 233)
+    return ProcessPoolExecutor(workers, initializer=_own_domain, initargs=(free,))
 
 
 def run_demo(config: EvalConfig, out: Path, template: Path) -> dict:

@@ -6,6 +6,9 @@ start-noise seeds, in-process: falls, time to the fall, speed and heading drift.
 
 Writes OUT/endurance.json and OUT/endurance.md (one row per controller and speed). A
 fixed-speed policy runs its own speed whatever the target; the row says which it ran.
+With `--graph` every trial runs through the node graph instead (lockstep, bags kept under
+OUT/graph/), several graphs at once on their own ROS domains; a trial's figures stop at
+its first fall, as in-process.
 """
 
 from __future__ import annotations
@@ -15,34 +18,65 @@ import json
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
 
 from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
+from stoch2_analysis.trace import Trace
 from stoch2_policy.controllers import RELEASED_POLICIES, make_controller
+from stoch2_sim import robot as R
 
 
-def trial(controller: str, v_des: float, seconds: float, seed: int) -> dict:
-    """One long trial on the robot the controller was trained for: fell?, when, speed,
-    yaw drift."""
+def trial(controller: str, v_des: float, seconds: float, seed: int,
+          graph_out: str = "") -> dict:
+    """One long trial on the robot the controller was trained for, in-process or (graph_out:
+    the run's folder) through the node graph: fell?, when, speed, yaw drift."""
     config = EvalConfig.trained(controller, v_des=v_des, seconds=seconds, seed=seed)
-    trace = run_trial(config.sim_config(0), make_controller(controller, v_des), seconds)
+    if graph_out:
+        from stoch2_analysis.demo import run_graph
+
+        _, trace = run_graph(config, Path(graph_out), Path(TEMPLATE))
+        trace = until_fall(trace)
+    else:
+        trace = run_trial(config.sim_config(0), make_controller(controller, v_des), seconds)
     metrics = summarize(trace)
     return {"controller": controller, "v_des": v_des, "seed": seed, "fell": bool(trace.fell),
-            "seconds_run": round(float(trace.time_s[-1]), 2),
+            "seconds_run": round(float(trace.time_s[-1]), 2), "graph": bool(graph_out),
             "mean_speed_mps": metrics["mean_speed_mps"], "yaw_drift_deg": metrics["yaw_drift_deg"]}
 
 
+TEMPLATE = "config/demo.yaml"
+
+
+def until_fall(trace: Trace) -> Trace:
+    """The trace up to and including its first fallen state (all of it if none fell)."""
+    fallen = [R.is_fallen(o, p[2]) for o, p in zip(trace.orientation, trace.base_position,
+                                                   strict=True)]
+    if not any(fallen):
+        return replace(trace, fell=False)
+    end = fallen.index(True) + 1
+    cut = {f.name: getattr(trace, f.name)[:end] for f in fields(trace)
+           if isinstance(getattr(trace, f.name), np.ndarray)}
+    return replace(trace, **cut, fell=True)
+
+
 def run(controllers: list[str], speeds: list[float], seconds: float, trials: int,
-        workers: int) -> list[dict]:
-    """Every (controller, speed, seed) trial, spread over `workers` processes."""
+        workers: int, graph_dir: Path | None = None) -> list[dict]:
+    """Every (controller, speed, seed) trial, spread over `workers` processes (graphs on
+    their own ROS domains when `graph_dir` is given)."""
     from tqdm import tqdm
 
-    jobs = [(c, v, seconds, s)
-            for c in controllers for v in speeds for s in range(trials)]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    from stoch2_analysis.demo import graph_pool
+
+    jobs = [(c, v, seconds, s) for c in controllers for v in speeds for s in range(trials)]
+    if graph_dir is not None:
+        jobs = [(*job, str(graph_dir / Path(job[0]).stem / f"v{job[1]:g}" / f"trial{job[3]}"))
+                for job in jobs]
+    pool = graph_pool(workers) if graph_dir else ProcessPoolExecutor(max_workers=workers)
+    with pool:
         futures = [pool.submit(trial, *job) for job in jobs]
         return [f.result() for f in tqdm(futures, desc="endurance", unit="trial")]
 
@@ -50,7 +84,8 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
 def table(results: list[dict], seconds: float) -> list[str]:
     """Markdown: falls, time to fall, speed and yaw drift per controller and speed."""
     rows = [f"| controller | v_des [m/s] | falls in {seconds:g} s | first fall at [s] | "
-            "speed [m/s] | yaw drift [deg], mean ± std (max abs) |", "|---|---|---|---|---|---|"]
+            "speed [m/s] | yaw drift [deg], mean ± std (max abs) | run |",
+            "|---|---|---|---|---|---|---|"]
     keys = sorted({(r["controller"], r["v_des"]) for r in results},
                   key=lambda k: (k[0], k[1]))
     for controller, v in keys:
@@ -60,7 +95,8 @@ def table(results: list[dict], seconds: float) -> list[str]:
         speed = np.array([r["mean_speed_mps"] for r in group], dtype=float)
         rows.append(f"| {controller} | {v:g} | {len(falls)}/{len(group)} | "
                     f"{min(falls) if falls else '–'} | {speed.mean():.2f} ± {speed.std():.2f} | "
-                    f"{yaw.mean():.1f} ± {yaw.std():.1f} ({np.abs(yaw).max():.1f}) |")
+                    f"{yaw.mean():.1f} ± {yaw.std():.1f} ({np.abs(yaw).max():.1f}) | "
+                    f"{'graph' if group[0].get('graph') else 'in-process'} |")
     return rows
 
 
@@ -73,9 +109,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--out", type=Path, default=Path("runs/endurance"))
+    ap.add_argument("--graph", action="store_true",
+                    help="through the node graph (bags under OUT/graph/), not in-process")
     a = ap.parse_args(argv)
     try:
-        results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers)
+        results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers,
+                      a.out / "graph" if a.graph else None)
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

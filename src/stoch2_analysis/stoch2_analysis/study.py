@@ -21,17 +21,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
-import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from stoch2_analysis.demo import run_graph
+from stoch2_analysis.demo import graph_pool, run_graph
 from stoch2_analysis.evaluate import EvalConfig, trained_robot
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
@@ -162,11 +159,6 @@ def _graph_job(job: tuple, seconds: float, template: str) -> tuple[dict, Trace]:
     return {**result["per_trial"][0], "policy": label}, trace
 
 
-def _own_domain(free) -> None:
-    """Pool initialiser: this worker's graphs run on a ROS domain of their own."""
-    os.environ["ROS_DOMAIN_ID"] = str(free.get())
-
-
 def run_study(config: StudyConfig, out: Path) -> dict:
     """Run every trial; returns {model: {speed: {"trials": [...], "controller": ...}}}."""
     from tqdm import tqdm
@@ -175,12 +167,7 @@ def run_study(config: StudyConfig, out: Path) -> dict:
     results: dict = {}
     traces: dict = {}
     bar = tqdm(total=len(jobs), unit="trial", desc="study", dynamic_ncols=True)
-    base = int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    free = multiprocessing.Manager().Queue()
-    for k in range(max(1, config.workers)):
-        free.put((base + k) % 233)
-    with ProcessPoolExecutor(max(1, config.workers), initializer=_own_domain,
-                             initargs=(free,)) as pool:
+    with graph_pool(config.workers) as pool:
         futures = [pool.submit(_graph_job, job, config.seconds, config.template)
                    for job in jobs]
         for job, future in zip(jobs, futures, strict=True):

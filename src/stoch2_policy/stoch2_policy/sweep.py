@@ -7,8 +7,9 @@ The file names the settings every run shares (`settings:`) and the grid (`grid:`
 list of values per setting; the runs are every combination). `points:` (a list of
 mappings of settings) adds explicit points that vary together, e.g. each seed with its
 own parent policy; the runs are then every grid combination with every point. A
-point's `name` (not a setting) names its runs' folders instead of its values. Setting names are those
-of stoch2_policy.train_config (`spine`, `seed`, `v_des`, `steps`, `envs`, `ppo.lr`, ...).
+point's `name` (not a setting) names its runs' folders instead of its values. Setting
+names are those of stoch2_policy.train_config (`spine`, `seed`, `v_des`, `steps`, `envs`,
+`ppo.lr`, ...).
 
 Each run is a Ray task that asks for `envs` CPUs and runs `python -m stoch2_policy.train`
 in its own folder OUT/<run name> (checkpoint, curve, provenance, policy). Ray tasks, not
