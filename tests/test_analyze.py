@@ -92,13 +92,18 @@ def test_corrupt_bag_is_an_error_naming_the_file(tmp_path, capsys):
 def test_study_runs_through_the_graph_and_writes_its_table(tmp_path):
     from stoch2_analysis.study import StudyConfig, run_study
 
+    long_runs = tmp_path / "endurance.json"  # 60 s runs of the same controller, one fell
+    long_runs.write_text(json.dumps([{"controller": "scripted", "v_des": 1.0, "seconds": 60.0,
+                                      "seconds_run": t, "fell": t < 60} for t in (60.0, 12.0)]))
     config = StudyConfig(speeds=(1.0,), trials=1, seconds=1.0, models=("active",),
-                         overrides={"active": "scripted"}, tiles=False)
+                         overrides={"active": "scripted"}, tiles=False,
+                         endurance=str(long_runs))
     results = run_study(config, tmp_path)
     assert results["active"][1.0]["controller"] == "scripted"
     assert (tmp_path / "active" / "v1" / "trial0" / "bag" / "metadata.yaml").is_file()
     table = (tmp_path / "table.md").read_text()
-    assert "| active | 1 | scripted | 0 |" in table
+    assert "falls in 1 s | falls in 60 s |" in table
+    assert "| active | 1 | scripted | 0/1 | 1/2 |" in table
     assert (tmp_path / "against_speed.png").is_file()
     from stoch2_analysis.study import rebuild
 

@@ -43,7 +43,8 @@ def trial(controller: str, v_des: float, seconds: float, seed: int,
     else:
         trace = run_trial(config.sim_config(0), make_controller(controller, v_des), seconds)
     metrics = summarize(trace)
-    return {"controller": controller, "v_des": v_des, "seed": seed, "fell": bool(trace.fell),
+    return {"controller": controller, "v_des": v_des, "seed": seed, "seconds": seconds,
+            "fell": bool(trace.fell),
             "seconds_run": round(float(trace.time_s[-1]), 2), "graph": bool(graph_out),
             "mean_speed_mps": metrics["mean_speed_mps"], "yaw_drift_deg": metrics["yaw_drift_deg"]}
 

@@ -58,10 +58,11 @@ class StudyConfig:
     tiles: bool = True  # gait GIF and tiles per model at the middle speed
     workers: int = 1  # graphs at once (each on its own ROS domain)
     title: str = "Spine versus rigid"
+    endurance: str = ""  # endurance.json of the same policies: its falls join the table
 
 
 STUDY_FILE_KEYS = ("speeds", "trials", "seconds", "models", "workers", "title", "tiles",
-                   "out")
+                   "out", "endurance")
 
 
 def load_study_file(path: Path) -> tuple[StudyConfig, Path | None]:
@@ -87,7 +88,8 @@ def load_study_file(path: Path) -> tuple[StudyConfig, Path | None]:
         trials=int(spec.get("trials", d.trials)), seconds=float(spec.get("seconds", d.seconds)),
         models=tuple(models) or d.models, workers=int(spec.get("workers", d.workers)),
         policies={m: tuple(str(p) for p in ps) for m, ps in models.items()},
-        title=str(spec.get("title", d.title)), tiles=bool(spec.get("tiles", d.tiles)))
+        title=str(spec.get("title", d.title)), tiles=bool(spec.get("tiles", d.tiles)),
+        endurance=str(spec.get("endurance", d.endurance)))
     return config, (Path(spec["out"]) if spec.get("out") else None)
 
 
@@ -295,15 +297,23 @@ def write_outputs(results: dict, traces: dict, config: StudyConfig, out: Path) -
     """results.json, table.md and the plots."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(results, indent=2, default=str) + "\n")
-    rows = ["| model | v_des | controller | falls | " + " | ".join(TABLE_KEYS) + " |",
-            "|---|---|---|---|" + "---|" * len(TABLE_KEYS)]
+    long_runs = _endurance_rows(config.endurance)
+    long_head = (f"falls in {long_runs[0]['seconds']:g} s | " if long_runs else "")
+    rows = [f"| model | v_des | controller | falls in {config.seconds:g} s | {long_head}"
+            + " | ".join(TABLE_KEYS) + " |",
+            "|---|---|---|---|" + ("---|" if long_runs else "") + "---|" * len(TABLE_KEYS)]
     for model, by_speed in results.items():
         for speed, entry in by_speed.items():
             cells = [f"{m:.3f} ± {s:.3f}" for m, s in (_stats(entry["trials"], k)
                                                       for k in TABLE_KEYS)]
             falls = sum(bool(r["fell"]) for r in entry["trials"])
-            rows.append(f"| {model} | {speed:g} | {_shown(entry['controller'])} | {falls} | "
-                        + " | ".join(cells) + " |")
+            long = ""
+            if long_runs:
+                mine = [r for r in long_runs if r["v_des"] == speed
+                        and r["controller"] in entry.get("policies", [entry["controller"]])]
+                long = f"{sum(r['fell'] for r in mine)}/{len(mine)} | " if mine else "– | "
+            rows.append(f"| {model} | {speed:g} | {_shown(entry['controller'])} | "
+                        f"{falls}/{len(entry['trials'])} | {long}" + " | ".join(cells) + " |")
     plots = plot_against_speed(results, out)
     mid = config.speeds[len(config.speeds) // 2]
     chosen = {f"{m} v{mid:g}": traces[(m, mid)] for m in config.models if (m, mid) in traces}
@@ -316,6 +326,15 @@ def write_outputs(results: dict, traces: dict, config: StudyConfig, out: Path) -
     (out / "table.md").write_text("\n".join([f"# {config.title}", "", *rows, *claims, ""]
                                             + [f"![{p.stem}]({p.name})" for p in plots]
                                             + tiles) + "\n")
+
+
+def _endurance_rows(path: str) -> list[dict]:
+    """The long runs of an endurance.json (empty without one), each with its length [s]."""
+    if not path:
+        return []
+    rows = json.loads(Path(path).read_text())
+    longest = max(r["seconds_run"] for r in rows)  # files from before "seconds" was kept
+    return [{"seconds": longest, **row} for row in rows]
 
 
 def _shown(controller: str) -> str:
