@@ -20,17 +20,36 @@ def test_table_counts_falls_and_the_first_fall():
     assert row == "| c | 1 | 2/3 | 7.0 | 1.00 ± 0.00 | -3.3 ± 12.5 (20.0) | in-process |"
 
 
-def test_through_the_graph_a_learned_policy_gives_the_in_process_figures(tmp_path):
+def _with_lateral_stabiliser(released: str, path):
+    """A copy of a released policy file with the lateral stabiliser switched on."""
     import json
 
-    common = ["--controllers", "spine_rhythm", "--speeds", "2.0", "--seconds", "2.0",
+    import torch
+
+    from stoch2_policy.controllers import policy_path
+
+    blob = torch.load(policy_path(released), weights_only=True)
+    meta = json.loads(blob["metadata"])
+    meta["lateral"] = {"kp_roll_m_per_rad": 0.06, "kd_roll_m_s_per_rad": 0.005, "kp_yaw": 0.6,
+                       "kd_yaw_s": 0.05, "max_dr_m": 0.02, "max_steer": 0.3,
+                       "control_dt_s": 0.01}
+    torch.save({**blob, "metadata": json.dumps(meta)}, path)
+    return str(path)
+
+
+def test_through_the_graph_a_learned_policy_gives_the_in_process_figures(tmp_path):
+    """A learned rhythm with the lateral stabiliser: the graph run is the in-process run."""
+    import json
+
+    policy = _with_lateral_stabiliser("spine_rhythm", tmp_path / "lateral.pt")
+    common = ["--controllers", policy, "--speeds", "2.0", "--seconds", "2.0",
               "--trials", "1", "--workers", "1"]
     assert main([*common, "--out", str(tmp_path / "ip")]) == 0
     assert main([*common, "--graph", "--out", str(tmp_path / "g")]) == 0
     ip, = json.loads((tmp_path / "ip" / "endurance.json").read_text())
     graph, = json.loads((tmp_path / "g" / "endurance.json").read_text())
     assert graph["graph"] and not ip["graph"]
-    assert (tmp_path / "g" / "graph" / "spine_rhythm" / "v2" / "trial0" / "bag").is_dir()
+    assert (tmp_path / "g" / "graph" / "lateral" / "v2" / "trial0" / "bag").is_dir()
     assert graph["fell"] == ip["fell"] and graph["seconds_run"] == ip["seconds_run"]
     for key in ("mean_speed_mps", "yaw_drift_deg"):
         assert abs(graph[key] - ip[key]) < 1e-6, key
