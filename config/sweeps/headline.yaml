@@ -21,7 +21,7 @@ settings:
   critic_warmup: 5
   ppo.lr: 0.0001
   ppo.init_log_std: -1.5
-  steps: 600000
+  steps: 450000
   envs: 1
 points:
   - {name: spine7_seed0, spine: active, seed: 0, init_from: spine_rhythm}
