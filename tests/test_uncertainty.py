@@ -22,7 +22,8 @@ def test_verdict_of_a_claim_below_no_difference():
 
 def _trial(cot, stride=0.3, speed=1.5, peak=5.0, fell=False, policy="p0"):
     return {"cot": cot, "stride_length_m": stride, "mean_speed_mps": speed,
-            "peak_leg_torque_nm": peak, "fell": fell, "policy": policy}
+            "peak_leg_torque_nm": peak, "rms_leg_torque_nm": peak / 2, "fell": fell,
+            "policy": policy}
 
 
 def _results(spine_cots, rigid_cots, **spine_kw):
@@ -39,6 +40,7 @@ def test_claims_by_hand():
     assert got["stride_gain_at_1.5_percent"] == pytest.approx(100.0)  # 0.6 / 0.3 - 1
     assert got["peak_torque_change_percent"] == pytest.approx(-30.0)  # 3.5 / 5.0 - 1
     assert got["top_speed_gain_mps"] == pytest.approx(0.5)  # 2.0 - 1.5
+    assert got["rms_torque_change_percent"] == pytest.approx(-30.0)  # 1.75 / 2.5 - 1
 
 
 def test_a_clipped_peak_is_not_measurable():

@@ -36,6 +36,8 @@ CLAIMS = (
     Claim("stride_gain_at_1.5_percent", 200.0, 0.0, "%", "stride length with spine at 1.5 m/s"),
     Claim("peak_torque_change_percent", -30.0, 0.0, "%", "peak leg torque with spine"),
     Claim("top_speed_gain_mps", 0.3, 0.0, "m/s", "top speed, spine minus rigid (2.1 vs 1.8)"),
+    Claim("rms_torque_change_percent", -30.0, 0.0, "%",
+          "RMS leg torque with spine (stands in for the peak, which the 7 N m limit clips)"),
 )
 
 
@@ -93,6 +95,9 @@ def claims_of(sample: dict, limit_nm: float | None = None) -> dict[str, float]:
         mean_standing(sample[SPINE][key], "stride_length_m")
         / mean_standing(sample[RIGID][key], "stride_length_m") - 1.0)
     out["top_speed_gain_mps"] = top_speed(sample.get(SPINE, {})) - top_speed(sample.get(RIGID, {}))
+    rms = both("rms_leg_torque_nm")
+    out["rms_torque_change_percent"] = float(np.nanmean(
+        [100.0 * (s / r - 1.0) for s, r in rms])) if rms else np.nan
     return out
 
 
