@@ -16,7 +16,7 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from stoch2_analysis.evaluate import EvalConfig, run_trial
+from stoch2_analysis.evaluate import EvalConfig, labels_of, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_analysis.uncertainty import RIGID, SPINE, Claim, bootstrap_claims
 from stoch2_analysis.uncertainty import mean_standing as _mean
@@ -79,9 +79,10 @@ def report(results: dict, stats: dict) -> list[str]:
             "|---|---|---|---|---|---|---|"]
     for model, by_speed in results.items():
         (entry,) = by_speed.values()
-        for policy in sorted({t["policy"] for t in entry["trials"]}):
+        policies = sorted({t["policy"] for t in entry["trials"]})
+        for policy, label in zip(policies, labels_of(policies), strict=True):
             ts = [t for t in entry["trials"] if t["policy"] == policy]
-            rows.append(f"| {model} | {Path(policy).parent.name or policy} | "
+            rows.append(f"| {model} | {label} | "
                         f"{_mean(ts, 'mean_speed_mps'):.2f} | {sum(t['fell'] for t in ts)}/"
                         f"{len(ts)} | {_mean(ts, 'stride_length_m'):.3f} | "
                         f"{_mean(ts, 'stride_frequency_hz'):.2f} | {_mean(ts, 'cot'):.2f} |")

@@ -10,6 +10,7 @@ import argparse
 import json
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 from stoch2_analysis.summary import aggregate, format_summary, summarize
 from stoch2_analysis.trace import Trace, TraceRecorder
@@ -54,6 +55,14 @@ def trained_robot(controller: str) -> dict:
     return {"spine": meta.get("spine", "active"),
             "spine_torque_limit_nm": float(env.get("spine_torque_limit_nm",
                                                    SimConfig.spine_torque_limit_nm))}
+
+
+def labels_of(controllers: list[str]) -> list[str]:
+    """Short unique names of controllers (file stems, else parent-stem)."""
+    stems = [Path(c).stem for c in controllers]
+    if len(set(stems)) == len(stems):
+        return stems
+    return [f"{Path(c).parent.name}-{Path(c).stem}" for c in controllers]
 
 
 def run_trial(sim_config: SimConfig, controller: Controller, seconds: float,

@@ -29,7 +29,7 @@ import numpy as np
 import yaml
 
 from stoch2_analysis.demo import graph_pool, run_graph
-from stoch2_analysis.evaluate import EvalConfig, trained_robot
+from stoch2_analysis.evaluate import EvalConfig, labels_of, trained_robot
 from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
 from stoch2_analysis.summary import METRIC_LABELS, summarize
@@ -107,14 +107,6 @@ def controller_for(model: str, speed: float, config: StudyConfig) -> str:
 def controllers_for(model: str, speed: float, config: StudyConfig) -> list[str]:
     """The policies a (model, speed) runs: the study file's seeds, else controller_for's one."""
     return list(config.policies.get(model) or [controller_for(model, speed, config)])
-
-
-def labels_of(controllers: list[str]) -> list[str]:
-    """Short unique names of controllers (file stems, else parent/stem)."""
-    stems = [Path(c).stem for c in controllers]
-    if len(set(stems)) == len(stems):
-        return stems
-    return [f"{Path(c).parent.name}-{Path(c).stem}" for c in controllers]
 
 
 STUDY_CLAIMS = {  # the published study's headline comparisons (docs: shared facts)
