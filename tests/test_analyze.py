@@ -139,7 +139,17 @@ def test_a_study_file_names_what_is_wrong(tmp_path):
     config, out = load_study_file(path)
     assert config.policies == {"active": ("spine_rhythm", "spine")} and config.speeds == (1.5,)
     assert config.models == ("active",) and out is None
+    path.write_text("models: {active: {2.0: [spine], 1.5: [spine_rhythm]}, "
+                    "rigid: {2.0: [rigid], 1.0: [rigid_cmd]}}\n")
+    config, _ = load_study_file(path)  # per speed: the speeds both models have
+    assert config.speeds == (2.0,) and config.policies["active"][1.5] == ("spine_rhythm",)
+    from stoch2_analysis.study import controllers_for
+
+    assert controllers_for("rigid", 2.0, config) == ["rigid"]
+    with pytest.raises(ValueError, match="no policies for 1.5 m/s"):
+        controllers_for("rigid", 1.5, config)
     for text, match in (("model: {}\n", "unknown key 'model'"),
+                        ("models: {active: {2.0: []}}\n", "'active' at 2.0 needs a list"),
                         ("models: {limp: [spine]}\n", "model 'limp'"),
                         ("models: {rigid: []}\n", "needs a list of policies"),
                         ("models: {rigid: [nope.pt]}\n", "policy 'nope.pt' of 'rigid' not found")):

@@ -1,20 +1,15 @@
-# The headline comparison at a spine torque limit of 16 N m: three training seeds per model
-# (config/sweeps/headline.yaml; seed 0 of each is released), each speed-conditioned policy
-# commanded to every target speed, through the node graph, bags kept under out/.
+# The headline comparison with spine motors that carry the body (16 N m: the rigid model's
+# peak holding torque), at the study's 2.0 m/s: three training seeds per model
+# (config/sweeps/headline.yaml), 5 x 10 s each, through the node graph, bags kept.
 # python -m stoch2_analysis.study --file config/study/headline_16nm.yaml
 title: Spine (16 N m spine motors) versus rigid, learned rhythm with the lateral stabiliser
 out: runs/study_headline_16nm
-speeds: [0.5, 1.0, 1.5, 2.0, 2.5]
-trials: 3
+trials: 5
 seconds: 10.0
 workers: 2
 endurance: docs/study/endurance_headline/endurance.json
 models:
   active:
-    - docs/study/policies/headline/spine16_seed0.pt
-    - docs/study/policies/headline/spine16_seed1.pt
-    - docs/study/policies/headline/spine16_seed2.pt
+    2.0: [docs/study/policies/headline/spine16_v2.0_seed0.pt, docs/study/policies/headline/spine16_v2.0_seed1.pt, docs/study/policies/headline/spine16_v2.0_seed2.pt]
   rigid:
-    - docs/study/policies/headline/rigid_seed0.pt
-    - docs/study/policies/headline/rigid_seed1.pt
-    - docs/study/policies/headline/rigid_seed2.pt
+    2.0: [docs/study/policies/headline/rigid_v2.0_seed0.pt, docs/study/policies/headline/rigid_v2.0_seed1.pt, docs/study/policies/headline/rigid_v2.0_seed2.pt]

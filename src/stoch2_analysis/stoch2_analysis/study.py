@@ -54,7 +54,8 @@ class StudyConfig:
     models: tuple[str, ...] = ("active", "rigid")
     template: str = "config/demo.yaml"
     overrides: dict = field(default_factory=dict)  # model -> controller (tests, baselines)
-    policies: dict = field(default_factory=dict)  # model -> controllers, one per training seed
+    policies: dict = field(default_factory=dict)  # model -> controllers (one per training
+    #                                               seed), or model -> {speed: controllers}
     tiles: bool = True  # gait GIF and tiles per model at the middle speed
     workers: int = 1  # graphs at once (each on its own ROS domain)
     title: str = "Spine versus rigid"
@@ -66,31 +67,45 @@ STUDY_FILE_KEYS = ("speeds", "trials", "seconds", "models", "workers", "title", 
 
 
 def load_study_file(path: Path) -> tuple[StudyConfig, Path | None]:
-    """A study file (YAML): speeds, trials, seconds, workers, title, tiles, out, and
-    models: {active: [policy, ...], rigid: [...]}; ValueError naming what is wrong."""
+    """A study file (YAML): speeds, trials, seconds, workers, title, tiles, out, endurance,
+    and models: {active: [policy, ...], rigid: [...]} (each policy commanded to every
+    speed), or per target speed {active: {2.0: [policy, ...], 1.5: [...]}, ...} (the
+    speeds are then those the models share, unless `speeds` names them); ValueError
+    naming what is wrong."""
     spec = yaml.safe_load(Path(path).read_text()) or {}
     unknown = sorted(set(spec) - set(STUDY_FILE_KEYS))
     if unknown:
         raise ValueError(f"study file {path}: unknown key {unknown[0]!r} "
                          f"(known: {', '.join(STUDY_FILE_KEYS)})")
-    models = spec.get("models") or {}
-    for model, policies in models.items():
-        if model not in MODELS:
-            raise ValueError(f"study file {path}: model {model!r} is not one of {list(MODELS)}")
-        if not (isinstance(policies, list) and policies):
-            raise ValueError(f"study file {path}: model {model!r} needs a list of policies")
-        for policy in policies:
-            if not policy_path(str(policy)).is_file():
-                raise ValueError(f"study file {path}: policy {policy!r} of {model!r} not found")
+    models = {m: _model_policies(path, m, v) for m, v in (spec.get("models") or {}).items()}
     d = StudyConfig()
+    per_speed = [set(p) for p in models.values() if isinstance(p, dict)]
+    speeds = spec.get("speeds") or (sorted(set.intersection(*per_speed)) if per_speed
+                                    else d.speeds)
     config = StudyConfig(
-        speeds=tuple(float(v) for v in spec.get("speeds", d.speeds)),
+        speeds=tuple(float(v) for v in speeds),
         trials=int(spec.get("trials", d.trials)), seconds=float(spec.get("seconds", d.seconds)),
         models=tuple(models) or d.models, workers=int(spec.get("workers", d.workers)),
-        policies={m: tuple(str(p) for p in ps) for m, ps in models.items()},
-        title=str(spec.get("title", d.title)), tiles=bool(spec.get("tiles", d.tiles)),
-        endurance=str(spec.get("endurance", d.endurance)))
+        policies=models, title=str(spec.get("title", d.title)),
+        tiles=bool(spec.get("tiles", d.tiles)), endurance=str(spec.get("endurance", d.endurance)))
     return config, (Path(spec["out"]) if spec.get("out") else None)
+
+
+def _model_policies(path: Path, model: str, value) -> tuple | dict:
+    """A model's policies in a study file: a list, or {speed: list}; ValueError if wrong."""
+    if model not in MODELS:
+        raise ValueError(f"study file {path}: model {model!r} is not one of {list(MODELS)}")
+    lists = value.items() if isinstance(value, dict) else [(None, value)]
+    out = {}
+    for speed, policies in lists:
+        where = f"{model!r}" + (f" at {speed}" if speed is not None else "")
+        if not (isinstance(policies, list) and policies):
+            raise ValueError(f"study file {path}: model {where} needs a list of policies")
+        for policy in policies:
+            if not policy_path(str(policy)).is_file():
+                raise ValueError(f"study file {path}: policy {policy!r} of {where} not found")
+        out[speed] = tuple(str(p) for p in policies)
+    return out[None] if None in out else {float(v): ps for v, ps in out.items()}
 
 
 def controller_for(model: str, speed: float, config: StudyConfig) -> str:
@@ -105,8 +120,14 @@ def controller_for(model: str, speed: float, config: StudyConfig) -> str:
 
 
 def controllers_for(model: str, speed: float, config: StudyConfig) -> list[str]:
-    """The policies a (model, speed) runs: the study file's seeds, else controller_for's one."""
-    return list(config.policies.get(model) or [controller_for(model, speed, config)])
+    """The policies a (model, speed) runs: the study file's seeds (for that speed, where it
+    names them per speed), else controller_for's one."""
+    policies = config.policies.get(model)
+    if isinstance(policies, dict):
+        if speed not in policies:
+            raise ValueError(f"model {model!r} has no policies for {speed:g} m/s")
+        return list(policies[speed])
+    return list(policies or [controller_for(model, speed, config)])
 
 
 STUDY_CLAIMS = {  # the published study's headline comparisons (docs: shared facts)
