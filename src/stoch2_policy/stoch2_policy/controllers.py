@@ -17,10 +17,16 @@ from stoch2_policy.gait import BoundGait
 
 RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt",
                      "spine_cmd": "spine_cmd.pt", "rigid_cmd": "rigid_cmd.pt",
-                     "spine_rhythm": "spine_rhythm.pt", "rigid_rhythm": "rigid_rhythm.pt"}
+                     "spine_rhythm": "spine_rhythm.pt", "rigid_rhythm": "rigid_rhythm.pt",
+                     "spine_lateral": "spine_lateral.pt", "rigid_lateral": "rigid_lateral.pt",
+                     "spine16_lateral": "spine16_lateral.pt",
+                     "spine_lateral_v1.5": "spine_lateral_v1.5.pt",
+                     "rigid_lateral_v1.5": "rigid_lateral_v1.5.pt"}
 """Names of the released policies in stoch2_policy/policies/: fixed-speed (2.0 m/s) ones,
 speed-conditioned ones (`_cmd`, the target speed is an input) and fixed-speed ones that
-set the bound's rhythm themselves (`_rhythm`, prior "rhythm")."""
+set the bound's rhythm themselves (`_rhythm`, prior "rhythm"), and the headline's seed 0
+of each setting: the learned rhythm with the lateral stabiliser (`_lateral`, 2.0 m/s, or
+`_lateral_v1.5`; `spine16_` has 16 N m spine motors; docs/study/README.md)."""
 
 
 class Controller(Protocol):
