@@ -38,15 +38,15 @@ points:
      init_from: docs/study/policies/rigid_rhythm_seed2.pt}
   - {name: spine16_v2.0_seed2, v_des: 2.0, spine: active, spine_torque_limit_nm: 16.0, seed: 2,
      init_from: docs/study/policies/spine16_rhythm_seed2.pt}
-  - {name: spine7_v1.5_seed0, v_des: 1.5, spine: active, seed: 0,
+  - {name: spine7_v1.5_seed0, v_des: 1.5, steps: 150000, spine: active, seed: 0,
      init_from: spine_rhythm}
-  - {name: rigid_v1.5_seed0, v_des: 1.5, spine: rigid, seed: 0,
+  - {name: rigid_v1.5_seed0, v_des: 1.5, steps: 150000, spine: rigid, seed: 0,
      init_from: rigid_rhythm}
-  - {name: spine7_v1.5_seed1, v_des: 1.5, spine: active, seed: 1,
+  - {name: spine7_v1.5_seed1, v_des: 1.5, steps: 150000, spine: active, seed: 1,
      init_from: docs/study/policies/spine7_rhythm_seed1.pt}
-  - {name: rigid_v1.5_seed1, v_des: 1.5, spine: rigid, seed: 1,
+  - {name: rigid_v1.5_seed1, v_des: 1.5, steps: 150000, spine: rigid, seed: 1,
      init_from: docs/study/policies/rigid_rhythm_seed1.pt}
-  - {name: spine7_v1.5_seed2, v_des: 1.5, spine: active, seed: 2,
+  - {name: spine7_v1.5_seed2, v_des: 1.5, steps: 150000, spine: active, seed: 2,
      init_from: docs/study/policies/spine7_rhythm_seed2.pt}
-  - {name: rigid_v1.5_seed2, v_des: 1.5, spine: rigid, seed: 2,
+  - {name: rigid_v1.5_seed2, v_des: 1.5, steps: 150000, spine: rigid, seed: 2,
      init_from: docs/study/policies/rigid_rhythm_seed2.pt}
