@@ -12,6 +12,7 @@ legs' by (1 - steer).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -57,27 +58,31 @@ def joint_targets(physical: np.ndarray, spine_mode: str = "active") -> JointTarg
     if action.shape not in ((ACTION_DIM,), (ACTION_DIM + LATERAL_DIM,)):
         raise ValueError(f"action: expected {ACTION_DIM} (or {ACTION_DIM + LATERAL_DIM} with "
                          f"the lateral differentials) values, got shape {action.shape}")
-    if not np.all(np.isfinite(action)):
-        raise ValueError(f"action: values must be finite, got {action.tolist()}")
-    q = np.zeros(R.NUM_MOTORS)
-    clamped = np.zeros(len(R.LEGS), dtype=bool)
-    if action.shape[0] == ACTION_DIM:  # the two legs of a pair share the pair's target
-        pairs = {"f": ik_polar_one(action[0], action[1]), "b": ik_polar_one(action[2], action[3])}
-        for k, leg in enumerate(R.LEGS):
-            q[R.HIP_INDEX[leg]], q[R.KNEE_INDEX[leg]], clamped[k] = pairs[leg[0]]
+    a = action.tolist()  # Python floats: the control loop's one action a step (no tiny arrays)
+    if not all(map(math.isfinite, a)):
+        raise ValueError(f"action: values must be finite, got {a}")
+    q = [0.0] * R.NUM_MOTORS
+    clamped = [False] * len(R.LEGS)
+    if len(a) == ACTION_DIM:  # the two legs of a pair share the pair's target
+        pairs = {"f": ik_polar_one(a[0], a[1]), "b": ik_polar_one(a[2], a[3])}
+        for k, (leg, hip, knee) in enumerate(_LEG_SLOTS):
+            q[hip], q[knee], clamped[k] = pairs[leg[0]]
     else:
-        dr, steer = float(action[5]), float(action[6])
-        for k, leg in enumerate(R.LEGS):
+        dr, steer = a[5], a[6]
+        for k, (leg, hip, knee) in enumerate(_LEG_SLOTS):
             side = 1.0 if leg[1] == "l" else -1.0
-            r, alpha = (action[0], action[1]) if leg[0] == "f" else (action[2], action[3])
+            r, alpha = (a[0], a[1]) if leg[0] == "f" else (a[2], a[3])
             alpha = SWING_CENTRE_RAD + (alpha - SWING_CENTRE_RAD) * (1.0 + side * steer)
-            q[R.HIP_INDEX[leg]], q[R.KNEE_INDEX[leg]], clamped[k] = ik_polar_one(
-                r + side * dr, alpha)
-    beta = min(max(float(action[4]), -R.SPINE_LIMIT_RAD), R.SPINE_LIMIT_RAD)
+            q[hip], q[knee], clamped[k] = ik_polar_one(r + side * dr, alpha)
+    beta = min(max(a[4], -R.SPINE_LIMIT_RAD), R.SPINE_LIMIT_RAD)
     if spine_mode == "rigid":
         beta = 0.0
     q[R.SPINE_INDEX[0]], q[R.SPINE_INDEX[1]] = beta, -beta
-    return JointTargets(q, clamped)
+    return JointTargets(np.array(q), np.array(clamped))
+
+
+_LEG_SLOTS = tuple((leg, R.HIP_INDEX[leg], R.KNEE_INDEX[leg]) for leg in R.LEGS)
+"""Each leg of robot.LEGS with its hip and knee slots in MOTOR_JOINTS order."""
 
 
 def compose(policy_output: np.ndarray, prior_physical: np.ndarray | None,

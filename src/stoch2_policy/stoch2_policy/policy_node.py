@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import sys
+from array import array
 from pathlib import Path
 
 import numpy as np
@@ -66,9 +67,14 @@ def _stamp(msg) -> int:
     return I.join_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
 
 
-def _ordered(msg: JointState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+_MOTOR_JOINT_LIST = list(R.MOTOR_JOINTS)
+
+
+def _ordered(msg: JointState) -> tuple:
     """Position, velocity, effort of a JointState in MOTOR_JOINTS order (ValueError if absent)."""
     names = list(msg.name)
+    if names == _MOTOR_JOINT_LIST:  # the driver's order: the arrays as they came
+        return msg.position, msg.velocity, msg.effort
     idx = [names.index(n) for n in R.MOTOR_JOINTS]
     return tuple(np.asarray(a, dtype=float)[idx] for a in (msg.position, msg.velocity,
                                                            msg.effort))
@@ -92,6 +98,7 @@ class PolicyNode(Node):
         self.create_subscription(JointState, I.JOINT_STATES.name, self._on_joints,
                                  qos_profile(I.JOINT_STATES.qos))
         self.create_subscription(Imu, I.IMU.name, self._on_imu, qos_profile(I.IMU.qos))
+        self.out = JointState(name=list(R.MOTOR_JOINTS))  # refilled for every answer
         self.pairer = I.StampPairer()
         self.last_answered = -1
         self.answered = 0
@@ -127,10 +134,12 @@ class PolicyNode(Node):
             self.get_logger().info(f"spine_mode {theirs!r} matches {name}'s")
 
     def _on_joints(self, msg: JointState) -> None:
-        self._answer(_stamp(msg), self.pairer.add(0, _stamp(msg), msg))
+        stamp = _stamp(msg)
+        self._answer(stamp, self.pairer.add(0, stamp, msg))
 
     def _on_imu(self, msg: Imu) -> None:
-        self._answer(_stamp(msg), self.pairer.add(1, _stamp(msg), msg))
+        stamp = _stamp(msg)
+        self._answer(stamp, self.pairer.add(1, stamp, msg))
 
     def _answer(self, stamp: int, pair: tuple | None) -> None:
         if pair is None:
@@ -147,7 +156,8 @@ class PolicyNode(Node):
             self.get_logger().warning(f"cannot answer state {stamp} ns: {exc}",
                                       throttle_duration_sec=1.0)
             return
-        out = JointState(name=list(R.MOTOR_JOINTS), position=targets.position.tolist())
+        out = self.out  # publish() serialises it before it returns
+        out.position = array("d", targets.position.tobytes())
         out.header.stamp = joints.header.stamp
         self.pub.publish(out)
         self.answered += 1

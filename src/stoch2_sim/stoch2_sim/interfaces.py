@@ -162,7 +162,8 @@ class CommandChecker:
         if stamp_ns > state_stamp_ns:
             return Rejected("future_stamp", f"stamp {stamp_ns} ns is newer than the newest "
                                             f"state {state_stamp_ns} ns")
-        bad = _check_names(names)
+        in_order = names == _MOTOR_JOINT_LIST  # the usual command: no reordering needed
+        bad = None if in_order else _check_names(names)
         if bad is not None:
             return bad
         pos = np.asarray(positions, dtype=float).ravel()
@@ -173,11 +174,15 @@ class CommandChecker:
         bad = _check_finite(pos, vel)
         if bad is not None:
             return bad
-        order = [names.index(n) for n in R.MOTOR_JOINTS]
-        target = pos[order]
-        clipped = np.clip(target, R.MOTOR_LOWER_RAD, R.MOTOR_UPPER_RAD)
-        return Checked(clipped, vel[order] if len(vel) else None,
-                       int(np.count_nonzero(clipped != target)))
+        if not in_order:
+            order = [names.index(n) for n in R.MOTOR_JOINTS]
+            pos, vel = pos[order], vel[order] if len(vel) else vel
+        clipped = np.minimum(np.maximum(pos, R.MOTOR_LOWER_RAD), R.MOTOR_UPPER_RAD)
+        return Checked(clipped, vel if len(vel) else None,
+                       int(np.count_nonzero(clipped != pos)))
+
+
+_MOTOR_JOINT_LIST = list(R.MOTOR_JOINTS)
 
 
 def _check_names(names: list[str]) -> Rejected | None:
@@ -193,12 +198,12 @@ def _check_names(names: list[str]) -> Rejected | None:
 
 
 def _check_finite(pos: np.ndarray, vel: np.ndarray) -> Rejected | None:
+    if np.isfinite(pos).all() and np.isfinite(vel).all():  # the usual case: one test each
+        return None
     values = np.concatenate([pos, vel])
     if np.any(np.isnan(values)):
         return Rejected("nan", "NaN in the targets")
-    if np.any(np.isinf(values)):
-        return Rejected("inf", "inf in the targets")
-    return None
+    return Rejected("inf", "inf in the targets")
 
 
 # --- watchdog --------------------------------------------------------------------------

@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import sys
 import time
+from array import array
 from dataclasses import asdict
 from pathlib import Path
 
@@ -43,38 +44,67 @@ from stoch2_sim.ros_node import (
 from stoch2_sim.simulator import SimState, Simulator
 
 
+def _doubles(values: np.ndarray) -> array:
+    """float64 array -> the array('d') a sequence<double> field holds (no per-element copy)."""
+    return array("d", np.asarray(values, dtype=np.float64).tobytes())
+
+
+def fill_joint_state(msg: JointState, state: SimState, stamp: Time) -> JointState:
+    """Write a state into a /joint_states message whose names are MOTOR_JOINTS."""
+    msg.header.stamp = stamp
+    msg.position, msg.velocity = _doubles(state.position), _doubles(state.velocity)
+    msg.effort = _doubles(state.effort)
+    return msg
+
+
+def fill_imu(msg: Imu, state: SimState, stamp: Time) -> Imu:
+    """Write a state into an /imu/data message (covariances stay zero: unknown)."""
+    msg.header.stamp = stamp
+    o, g, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
+    o.x, o.y, o.z, o.w = state.imu_orientation.tolist()
+    g.x, g.y, g.z = state.imu_angular_velocity.tolist()
+    a.x, a.y, a.z = state.imu_linear_acceleration.tolist()
+    return msg
+
+
+def fill_odom(msg: Odometry, state: SimState, stamp: Time) -> Odometry:
+    """Write a state into an /odom message: odom -> base_link pose, twist in base_link."""
+    msg.header.stamp = stamp
+    pose, twist = msg.pose.pose, msg.twist.twist
+    pose.position.x, pose.position.y, pose.position.z = state.base_position.tolist()
+    o = pose.orientation
+    o.x, o.y, o.z, o.w = state.imu_orientation.tolist()
+    twist.linear.x, twist.linear.y, twist.linear.z = state.base_linear_velocity.tolist()
+    twist.angular.x, twist.angular.y, twist.angular.z = state.base_angular_velocity.tolist()
+    return msg
+
+
+def new_state_messages() -> dict:
+    """One empty message per state topic (STATE_TOPICS), with its fixed names and frames.
+
+    The driver fills the same four every step: constructing an Imu or an Odometry
+    (nested messages, zeroed covariance arrays) costs about ten times filling one, and
+    publish() serialises the message before it returns."""
+    imu, odom = Imu(), Odometry()
+    imu.header.frame_id = I.IMU_FRAME
+    odom.header.frame_id, odom.child_frame_id = I.ODOM_FRAME, I.BASE_FRAME
+    return {I.IMU.name: imu, I.JOINT_STATES.name: JointState(name=list(R.MOTOR_JOINTS)),
+            I.ODOM.name: odom, I.CLOCK.name: ClockMsg()}
+
+
 def joint_state_msg(state: SimState, stamp: Time) -> JointState:
     """/joint_states message of a state."""
-    msg = JointState(name=list(R.MOTOR_JOINTS), position=state.position.tolist(),
-                     velocity=state.velocity.tolist(), effort=state.effort.tolist())
-    msg.header.stamp = stamp
-    return msg
+    return fill_joint_state(new_state_messages()[I.JOINT_STATES.name], state, stamp)
 
 
 def imu_msg(state: SimState, stamp: Time) -> Imu:
     """/imu/data message of a state (covariances zero: unknown)."""
-    msg = Imu()
-    msg.header.stamp, msg.header.frame_id = stamp, I.IMU_FRAME
-    o, g, a = state.imu_orientation, state.imu_angular_velocity, state.imu_linear_acceleration
-    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = map(float, o)
-    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = map(float, g)
-    a_x, a_y, a_z = map(float, a)
-    msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = a_x, a_y, a_z
-    return msg
+    return fill_imu(new_state_messages()[I.IMU.name], state, stamp)
 
 
 def odom_msg(state: SimState, stamp: Time) -> Odometry:
     """/odom message: ground-truth odom -> base_link pose, twist in base_link."""
-    msg = Odometry()
-    msg.header.stamp, msg.header.frame_id = stamp, I.ODOM_FRAME
-    msg.child_frame_id = I.BASE_FRAME
-    pose, twist = msg.pose.pose, msg.twist.twist
-    pose.position.x, pose.position.y, pose.position.z = map(float, state.base_position)
-    o = state.imu_orientation
-    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = map(float, o)
-    twist.linear.x, twist.linear.y, twist.linear.z = map(float, state.base_linear_velocity)
-    twist.angular.x, twist.angular.y, twist.angular.z = map(float, state.base_angular_velocity)
-    return msg
+    return fill_odom(new_state_messages()[I.ODOM.name], state, stamp)
 
 
 class SimNode(Node):
@@ -92,6 +122,7 @@ class SimNode(Node):
         self.pubs = {t.name: self.create_publisher(I.message_class(t.msg_type), t.name,
                                                    qos_profile(t.qos))
                      for t in I.STATE_TOPICS}
+        self.msgs = new_state_messages()  # refilled and published every step
         self.sub = self.create_subscription(JointState, I.JOINT_COMMANDS.name, self._on_command,
                                             qos_profile(I.JOINT_COMMANDS.qos))
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -114,17 +145,21 @@ class SimNode(Node):
 
     # --- time and publishing ----------------------------------------------------------
     def _now_s(self) -> float:
-        return self.wall.now().nanoseconds * 1e-9
+        """Wall seconds on the steady clock (self.wall's: CLOCK_MONOTONIC, without a Time)."""
+        return time.monotonic()
 
     def _publish(self, state: SimState) -> None:
         self.stamp_ns = I.time_to_stamp_ns(state.time_s)
         stamp = stamp_msg(self.stamp_ns)
-        self.pubs[I.IMU.name].publish(imu_msg(state, stamp))  # the policy's inputs first
-        self.pubs[I.JOINT_STATES.name].publish(joint_state_msg(state, stamp))
+        pubs, msgs = self.pubs, self.msgs
+        pubs[I.IMU.name].publish(fill_imu(msgs[I.IMU.name], state, stamp))  # the policy's first
+        pubs[I.JOINT_STATES.name].publish(fill_joint_state(msgs[I.JOINT_STATES.name], state,
+                                                           stamp))
         self.stats.published(self.stamp_ns, time.perf_counter())
-        self.pubs[I.ODOM.name].publish(odom_msg(state, stamp))
-        self.pubs[I.CLOCK.name].publish(ClockMsg(clock=stamp))
-        self.published += len(self.pubs)
+        pubs[I.ODOM.name].publish(fill_odom(msgs[I.ODOM.name], state, stamp))
+        msgs[I.CLOCK.name].clock = stamp
+        pubs[I.CLOCK.name].publish(msgs[I.CLOCK.name])
+        self.published += len(pubs)
 
     def _step(self, position: np.ndarray, velocity: np.ndarray | None) -> None:
         self.stats.stepped(self._now_s())
