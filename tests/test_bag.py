@@ -189,3 +189,19 @@ def test_demo_bag_gives_the_summary_the_hand_written_reader_gave():
     expected = json.loads((data / "demo_bag_summary.json").read_text())
     got = json.loads(json.dumps(summarize(read_trace(data / "demo_bag"))))
     assert {k: got[k] for k in expected} == expected  # (metrics added since come on top)
+
+
+def test_a_batch_taken_from_several_topics_is_written_in_arrival_order():
+    buf = io.BytesIO()
+    with BagWriter(buf) as writer:  # one take: each topic's queue in turn, arrivals interleaved
+        writer.write_batch([(1_000, "/joint_states", joint_state(0)),
+                            (3_000, "/joint_states", joint_state(1)),
+                            (2_000, "/odom", odom(0)),
+                            (3_000, "/odom", odom(1)),
+                            (500, "/odom", odom(2))])
+    buf.seek(0)
+    reader = make_reader(buf)
+    order = [(m.log_time, c.topic) for _, c, m in reader.iter_messages(log_time_order=False)]
+    assert order == [(500, "/odom"), (1_000, "/joint_states"), (2_000, "/odom"),
+                     (3_000, "/joint_states"), (3_000, "/odom")]  # equal times: taken order
+    assert writer.counts() == {"/joint_states": 2, "/odom": 3}

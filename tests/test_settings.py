@@ -97,6 +97,14 @@ def test_sim_node_refuses_an_unknown_spine_mode_and_an_out_of_range_value():
         assert out.returncode == 2 and text in out.stderr, out.stderr
 
 
+def test_recorder_node_refuses_a_poll_period_out_of_range(tmp_path):
+    out = subprocess.run(_node("stoch2_analysis.recorder_node", f"out:={tmp_path / 'bag'}",
+                               "poll_period_s:=0.0"), env=child_env(), capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 2, out.stderr
+    assert "poll_period_s out of range Min: 0.001, Max: 1.0" in out.stderr, out.stderr
+
+
 def test_policy_node_refuses_a_driver_with_another_spine_mode():
     sim = subprocess.Popen(_node("stoch2_sim.sim_node", "mode:=realtime", "spine_mode:=rigid",
                                  "wait_subscribers:=0"), env=child_env(),

@@ -222,6 +222,19 @@ class BagWriter:
         self._guarded(self._mcap.add_message, info.channel_id, log_time_ns, bytes(data),
                       publish, sequence=info.count)
 
+    def write_batch(self, messages) -> None:
+        """Append (log_time_ns, topic, data) messages taken together from several topics, in
+        log-time order (each topic's own order kept for equal times). After a failed write
+        the rest count as dropped, and the BagWriteError is raised once, at the end."""
+        failure = None
+        for log_time_ns, topic, data in sorted(messages, key=lambda m: m[0]):
+            try:
+                self.write(topic, data, log_time_ns)
+            except BagWriteError as exc:
+                failure = exc
+        if failure is not None:
+            raise failure
+
     def flush(self) -> None:
         """Close the chunk in progress and write it to the file (what a kill keeps)."""
         if self.finished or self.error is not None:

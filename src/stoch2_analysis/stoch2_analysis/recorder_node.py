@@ -3,8 +3,13 @@
     ros2 run stoch2_analysis recorder_node --ros-args -p out:=runs/latest/bag
 
 Raw subscriptions hand over the serialized CDR bytes, written as they are (no decoding on
-the hot path). Chunks are flushed every flush_period_s so that a killed recorder loses at
-most the last one; SIGINT or SIGTERM finalises the bag (summary + metadata.yaml). A failed
+the hot path). The subscriptions sit on a second node that no executor spins: DDS queues
+what arrives (each topic's QoS depth) and a timer takes everything every poll_period_s,
+stamped with the time DDS received it, so the recorder does not wake and run a callback
+for each of the five messages of every control step on the cores the control loop needs
+(docs/interfaces.md, "Where a lockstep step goes"). Chunks are flushed every
+flush_period_s so that a killed recorder loses at most the last one (and the last take's
+worth); SIGINT or SIGTERM finalises the bag (summary + metadata.yaml). A failed
 write (no space, a file-size limit, a removed folder) logs one error naming the bag and
 the cause; the bag is closed, readable up to the failure, the node keeps running (the
 graph goes on) and exits with code 1 when stopped.
@@ -14,7 +19,9 @@ from __future__ import annotations
 
 import signal
 import sys
+import time
 
+import rclpy
 from rclpy.node import Node
 
 from stoch2_analysis.bag_writer import BagWriteError, BagWriter
@@ -26,7 +33,11 @@ DEFAULTS = {
     "topics": [t.name for t in I.TOPICS],  # contract topics, or 'name=pkg/msg/Type'
     "flush_period_s": 1.0,  # [s] wall time between chunk flushes
     "compression": "zstd",  # 'zstd' or 'lz4'
+    "poll_period_s": 0.02,  # [s] wall time between takes of what arrived (< depth / rate)
 }
+SPECS = {"poll_period_s": I.ParamSpec("[s] wall time between takes of what the subscriptions "
+                                      "queued; keep it under QoS depth / message rate",
+                                      1e-3, 1.0)}
 
 
 def parse_topic(entry: str) -> I.Topic:
@@ -44,23 +55,34 @@ class RecorderNode(Node):
 
     def __init__(self):
         super().__init__("recorder_node")
-        params = read_parameters(self, DEFAULTS)
+        params = read_parameters(self, DEFAULTS, SPECS)
         topics = [parse_topic(t) for t in params["topics"]]
         self.writer = BagWriter(params["out"], compression=params["compression"])
+        self.readers = Node(f"{self.get_name()}_readers", start_parameter_services=False,
+                            enable_rosout=False)  # never spun: polled by self._take
+        self.subs = []
         for t in topics:
             self.writer.add_topic(t.name, t.msg_type, t.qos)
-            self.create_subscription(I.message_class(t.msg_type), t.name, self._writer_for(t.name),
-                                     qos_profile(t.qos), raw=True)
+            self.subs.append((t.name, self.readers.create_subscription(
+                I.message_class(t.msg_type), t.name, _never_called, qos_profile(t.qos),
+                raw=True)))
+        self.create_timer(params["poll_period_s"], self._take)
         self.create_timer(params["flush_period_s"], self._flush)
         self.get_logger().info(f"recording {[t.name for t in topics]} to {params['out']}")
 
-    def _writer_for(self, topic: str):
-        def on_message(data: bytes) -> None:
-            try:
-                self.writer.write(topic, data, self.get_clock().now().nanoseconds)
-            except BagWriteError as exc:
-                self.get_logger().error(str(exc))
-        return on_message
+    def _take(self) -> None:
+        """Write everything the subscriptions queued since the last take, in arrival order."""
+        now_ns = time.time_ns()  # for an RMW that does not report the reception time
+        batch = []
+        for topic, sub in self.subs:
+            with sub.handle:
+                while (got := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                    data, info = got
+                    batch.append((info.get("received_timestamp") or now_ns, topic, data))
+        try:
+            self.writer.write_batch(batch)
+        except BagWriteError as exc:
+            self.get_logger().error(str(exc))
 
     def _flush(self) -> None:
         try:
@@ -73,7 +95,10 @@ class RecorderNode(Node):
         return self.writer.counts()
 
     def finish(self) -> None:
-        """At exit: finalise the bag (idempotent) and log what it holds."""
+        """At exit: take what is still queued, finalise the bag (idempotent), log it."""
+        if rclpy.ok():
+            self._take()
+        self.readers.destroy_node()
         try:
             self.writer.finish()
         except BagWriteError as exc:
@@ -83,6 +108,10 @@ class RecorderNode(Node):
         else:
             log_final(self, f"bag incomplete: {self.writer.kept()}; "
                             f"{self.writer.dropped} messages not recorded after the failure")
+
+
+def _never_called(data: bytes) -> None:
+    """The readers' callback slot: their node is never spun (RecorderNode._take polls)."""
 
 
 def main(args: list[str] | None = None) -> int:
