@@ -77,6 +77,14 @@ def test_every_contract_topic_is_recorded_with_its_type_and_count(graph):
     assert types == {t.name: t.msg_type for t in I.TOPICS}
 
 
+def test_the_recorder_writes_in_arrival_order_with_reception_times(graph):
+    mcap = next(graph["bag"].glob("*.mcap"))
+    with open(mcap, "rb") as f:
+        times = [m.log_time for _, _, m in make_reader(f).iter_messages(log_time_order=False)]
+    assert times == sorted(times)  # takes are polled, yet the file is in arrival order
+    assert times[0] > 10**18  # wall-clock reception times (ns since 1970), not sim stamps
+
+
 def test_messages_follow_the_contract(graph):
     topics = graph["topics"]
     stamps = _stamps(topics["/joint_states"])

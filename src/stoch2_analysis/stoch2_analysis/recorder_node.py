@@ -61,6 +61,7 @@ class RecorderNode(Node):
         self.readers = Node(f"{self.get_name()}_readers", start_parameter_services=False,
                             enable_rosout=False)  # never spun: polled by self._take
         self.subs = []
+        self.held: list = []  # taken but arrived after the take began: the next take's
         for t in topics:
             self.writer.add_topic(t.name, t.msg_type, t.qos)
             self.subs.append((t.name, self.readers.create_subscription(
@@ -70,15 +71,21 @@ class RecorderNode(Node):
         self.create_timer(params["flush_period_s"], self._flush)
         self.get_logger().info(f"recording {[t.name for t in topics]} to {params['out']}")
 
-    def _take(self) -> None:
-        """Write everything the subscriptions queued since the last take, in arrival order."""
-        now_ns = time.time_ns()  # for an RMW that does not report the reception time
-        batch = []
+    def _take(self, everything: bool = False) -> None:
+        """Write what the subscriptions queued before this take began, in arrival order.
+
+        A message that arrives while the topics are taken one after another waits for the
+        next take, so the file stays in arrival order across takes too."""
+        now_ns = time.time_ns()
+        batch, self.held = self.held, []
         for topic, sub in self.subs:
             with sub.handle:
                 while (got := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
-                    data, info = got
+                    data, info = got  # no reception time from the RMW: the take's
                     batch.append((info.get("received_timestamp") or now_ns, topic, data))
+        if not everything:
+            self.held = [m for m in batch if m[0] > now_ns]
+            batch = [m for m in batch if m[0] <= now_ns]
         try:
             self.writer.write_batch(batch)
         except BagWriteError as exc:
@@ -97,7 +104,7 @@ class RecorderNode(Node):
     def finish(self) -> None:
         """At exit: take what is still queued, finalise the bag (idempotent), log it."""
         if rclpy.ok():
-            self._take()
+            self._take(everything=True)
         self.readers.destroy_node()
         try:
             self.writer.finish()
