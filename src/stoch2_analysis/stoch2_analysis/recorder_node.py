@@ -75,19 +75,21 @@ class RecorderNode(Node):
         """Write what the subscriptions queued before this take began, in arrival order.
 
         A message that arrives while the topics are taken one after another waits for the
-        next take, so the file stays in arrival order across takes too."""
+        next take (once: a reception clock ahead of ours cannot hold it longer), so the
+        file stays in arrival order across takes too."""
         now_ns = time.time_ns()
-        batch, self.held = self.held, []
+        new = []
         for topic, sub in self.subs:
             with sub.handle:
                 while (got := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
                     data, info = got  # no reception time from the RMW: the take's
-                    batch.append((info.get("received_timestamp") or now_ns, topic, data))
+                    new.append((info.get("received_timestamp") or now_ns, topic, data))
+        batch, self.held = self.held, []
         if not everything:
-            self.held = [m for m in batch if m[0] > now_ns]
-            batch = [m for m in batch if m[0] <= now_ns]
+            self.held = [m for m in new if m[0] > now_ns]
+            new = [m for m in new if m[0] <= now_ns]
         try:
-            self.writer.write_batch(batch)
+            self.writer.write_batch(batch + new)
         except BagWriteError as exc:
             self.get_logger().error(str(exc))
 
