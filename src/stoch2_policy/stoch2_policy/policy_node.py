@@ -71,10 +71,19 @@ _MOTOR_JOINT_LIST = list(R.MOTOR_JOINTS)
 
 
 def _ordered(msg: JointState) -> tuple:
-    """Position, velocity, effort of a JointState in MOTOR_JOINTS order (ValueError if absent)."""
+    """Position, velocity, effort of a JointState in MOTOR_JOINTS order; ValueError naming
+    what is wrong when a joint is absent or an array is not one value per name."""
     names = list(msg.name)
+    for field, values in (("position", msg.position), ("velocity", msg.velocity),
+                          ("effort", msg.effort)):
+        if len(values) != len(names):
+            raise ValueError(f"/joint_states {field} has {len(values)} values for "
+                             f"{len(names)} names")
     if names == _MOTOR_JOINT_LIST:  # the driver's order: the arrays as they came
         return msg.position, msg.velocity, msg.effort
+    missing = [n for n in R.MOTOR_JOINTS if n not in names]
+    if missing:
+        raise ValueError(f"/joint_states lacks joint {missing[0]!r}")
     idx = [names.index(n) for n in R.MOTOR_JOINTS]
     return tuple(np.asarray(a, dtype=float)[idx] for a in (msg.position, msg.velocity,
                                                            msg.effort))
