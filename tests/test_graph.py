@@ -155,3 +155,27 @@ def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
     assert proc.returncode == 0, output
     assert (out / "metadata.yaml").is_file() and "bag finished" in output
     assert set(read_bag(out)) == {t.name for t in I.TOPICS}
+
+
+def test_lockstep_graph_runs_the_released_lateral_policy_as_in_process(tmp_path):
+    """A trained policy with the lateral stabiliser (controller state: last angles, heading
+    reference) through the graph, against run_trial, to 1e-9."""
+    graph = _run_graph(tmp_path, "spine_lateral", RHYTHM_SECONDS)
+    assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
+    controller = make_controller("spine_lateral")
+    act, offsets = controller.act, []
+
+    def recording_act(observation, time_s):
+        action = act(observation, time_s)
+        offsets.append(action[5:])
+        return action
+
+    controller.act = recording_act
+    ref = run_trial(EvalConfig().sim_config(0), controller, RHYTHM_SECONDS)
+    bag = read_trace(graph["bag"])
+    assert np.abs(np.array(offsets)).max() > 1e-4  # the stabiliser acts (3e-4 here)
+    err_q = float(np.abs(bag.position - ref.position).max())
+    err_x = float(np.abs(bag.base_position - ref.base_position).max())
+    print(f"lateral parity over {RHYTHM_SECONDS} s: max |dq| {err_q:.3g} rad, "
+          f"max |dx| {err_x:.3g} m")
+    assert err_q <= 1e-9 and err_x <= 1e-9
