@@ -146,6 +146,10 @@ def test_a_study_file_names_what_is_wrong(tmp_path):
     from stoch2_analysis.study import controllers_for
 
     assert controllers_for("rigid", 2.0, config) == ["rigid"]
+    from stoch2_analysis.study import seed_of
+
+    assert seed_of("active", 1.5, "spine_rhythm", config, "x") == "seed0"  # one lineage
+    assert seed_of("active", 1.5, "other", config, "other") == "other"
     with pytest.raises(ValueError, match="no policies for 1.5 m/s"):
         controllers_for("rigid", 1.5, config)
     for text, match in (("model: {}\n", "unknown key 'model'"),

@@ -139,6 +139,17 @@ STUDY_CLAIMS = {  # the published study's headline comparisons (docs: shared fac
 }
 
 
+def seed_of(model: str, speed: float, controller: str, config: StudyConfig,
+            label: str) -> str:
+    """What the bootstrap draws a trial's policy as: with policies named per target speed,
+    the k-th policy of every speed is training seed k ("seed<k>", one lineage across the
+    speeds); otherwise the policy's own label."""
+    policies = config.policies.get(model)
+    if isinstance(policies, dict) and controller in policies.get(speed, ()):
+        return f"seed{policies[speed].index(controller)}"
+    return label
+
+
 def _trial_folder(out: Path, model: str, speed: float, label: str | None, trial: int) -> Path:
     base = out / model / f"v{speed:g}"
     return (base / label if label else base) / f"trial{trial}"
@@ -171,7 +182,7 @@ def _graph_job(job: tuple, seconds: float, template: str) -> tuple[dict, Trace]:
     model, speed, controller, label, trial, folder = job
     result, trace = run_graph(_eval_config(model, speed, controller, trial, seconds), folder,
                               Path(template))
-    return {**result["per_trial"][0], "policy": label}, trace
+    return {**result["per_trial"][0], "policy": label, "controller": controller}, trace
 
 
 def run_study(config: StudyConfig, out: Path) -> dict:
@@ -188,6 +199,7 @@ def run_study(config: StudyConfig, out: Path) -> dict:
         for job, future in zip(jobs, futures, strict=True):
             model, speed, controller, label, trial, _ = job
             metrics, trace = future.result()
+            metrics["policy"] = seed_of(model, speed, controller, config, label)
             entry = results.setdefault(model, {}).setdefault(speed, {"trials": []})
             entry["trials"].append(metrics)
             entry.setdefault("policies", [])
@@ -226,7 +238,8 @@ def rebuild(config: StudyConfig, out: Path) -> dict:
                 params = yaml.safe_load((folder / "params.yaml").read_text())
                 controller = params["policy_node"]["ros__parameters"]["controller"]
                 label = folder.parent.name if folder.parent != base else Path(controller).stem
-                runs.append({**summarize(trace), "policy": label})
+                runs.append({**summarize(trace), "controller": controller,
+                             "policy": seed_of(model, speed, controller, config, label)})
                 controllers += [controller] if controller not in controllers else []
                 traces.setdefault((model, speed), trace)
             results.setdefault(model, {})[speed] = {
