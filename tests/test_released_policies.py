@@ -26,6 +26,13 @@ def test_spine_policy_still_runs_forward_fast():
     assert result["mean_speed_mps"] >= 1.5
 
 
+def test_rigid_policy_still_runs_forward_fast():
+    # measured (3 s, seed 0): 1.90 m/s
+    result = evaluate(EvalConfig(controller="rigid", spine="rigid", v_des=2.0, seconds=3.0))
+    assert result["falls"] == 0
+    assert result["mean_speed_mps"] >= 1.7
+
+
 @pytest.mark.parametrize(("name", "spine", "fast_at_least"), [("rigid_cmd", "rigid", 1.5),
                                                                 ("spine_cmd", "active", 1.15)])
 def test_speed_conditioned_policies_follow_the_command(name, spine, fast_at_least):
