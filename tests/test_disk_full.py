@@ -94,7 +94,7 @@ def _graph_params(path, seconds: float) -> str:
         "sim_node": {"ros__parameters": I.to_parameters(EvalConfig().sim_config(0), settings)},
         "policy_node": {"ros__parameters": {"controller": "scripted", "spine_mode": "active"}},
         "recorder_node": {"ros__parameters": {"topics": [t.name for t in I.TOPICS],
-                                              "flush_period_s": 0.2}},
+                                              "flush_period_s": 0.05}},
     }
     path.write_text(yaml.safe_dump(params))
     return str(path)
@@ -128,4 +128,4 @@ def test_recorder_hitting_a_file_size_limit_leaves_the_graph_running(tmp_path):
     assert codes["recorder"] == 1 and "not recorded after the failure" in text["recorder"]
     with pytest.warns(TruncatedBagWarning):
         topics = read_bag(tmp_path / "bag")
-    assert 0 < len(topics["/joint_states"]) < round(seconds / 0.01)
+    assert 0 < len(topics.get("/joint_states", [])) < round(seconds / 0.01), sorted(topics)

@@ -171,7 +171,9 @@ def test_unknown_format_is_named(good, tmp_path):
 
 
 V1_RELEASES = ("spine", "rigid", "spine_cmd", "rigid_cmd")
-RHYTHM_RELEASES = ("spine_rhythm", "rigid_rhythm")
+RHYTHM_RELEASES = ("spine_rhythm", "rigid_rhythm", "spine_lateral", "rigid_lateral",
+                   "spine16_lateral",
+                   "spine_lateral_v1.5", "rigid_lateral_v1.5")
 
 
 def test_every_released_file_has_its_layout_checked():
