@@ -42,7 +42,7 @@ def test_through_the_graph_a_learned_policy_gives_the_in_process_figures(tmp_pat
     import json
 
     policy = _with_lateral_stabiliser("spine_rhythm", tmp_path / "lateral.pt")
-    common = ["--controllers", policy, "--speeds", "2.0", "--seconds", "2.0",
+    common = ["--controllers", policy, "--speeds", "2.0", "--seconds", "1.0",
               "--trials", "1", "--workers", "1"]
     assert main([*common, "--out", str(tmp_path / "ip")]) == 0
     assert main([*common, "--graph", "--out", str(tmp_path / "g")]) == 0

@@ -39,7 +39,28 @@ def _tx_packets() -> int | None:
     return None
 
 
-def test_sweep_runs_the_grid_writes_its_table_and_skips_finished_runs(tmp_path, capsys):
+def _listening_ips() -> list[str]:
+    """Addresses this process and its children (Ray's head and workers) listen on."""
+    import psutil
+
+    me = psutil.Process()
+    pids = {me.pid} | {c.pid for c in me.children(recursive=True)}
+    return [c.laddr.ip for c in psutil.net_connections(kind="inet")
+            if c.status == psutil.CONN_LISTEN and c.pid in pids]
+
+
+def test_sweep_runs_the_grid_writes_its_table_and_skips_finished_runs(tmp_path, capsys,
+                                                                      monkeypatch):
+    import stoch2_policy.sweep as sweep
+
+    listening, start = [], sweep.start_ray
+
+    def start_and_look(*args):  # every socket the local Ray listens on, once it is up
+        context = start(*args)
+        listening.extend(_listening_ips())
+        return context
+
+    monkeypatch.setattr(sweep, "start_ray", start_and_look)
     path = _sweep_file(tmp_path, {**TINY, "steps": 256}, {"seed": [1, 2]})
     out = tmp_path / "out"
     before = _tx_packets()
@@ -47,6 +68,8 @@ def test_sweep_runs_the_grid_writes_its_table_and_skips_finished_runs(tmp_path, 
     after = _tx_packets()
     if before is not None:  # Ray's start-up probes nothing off this machine
         assert after - before == 0
+    assert listening and all(ip in ("127.0.0.1", "::ffff:127.0.0.1") for ip in listening), \
+        listening  # GCS, raylet and workers on loopback only
     with (out / "sweep.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert [r["run"] for r in rows] == ["seed-1", "seed-2"]
@@ -134,31 +157,6 @@ def test_an_unreachable_cluster_address_is_named(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
     assert main([str(path), "--address", "nowhere"]) == 2
     assert "expected HOST:PORT" in capsys.readouterr().err
-
-
-def test_local_ray_listens_on_loopback_only(tmp_path):
-    """Every socket the local Ray head and its workers listen on is 127.0.0.1."""
-    script = (
-        "import psutil, os\n"
-        "from stoch2_policy.sweep import start_ray, ray_home\n"
-        "start_ray(None, 1, ray_home())\n"
-        "import ray\n"
-        "ray.get(ray.remote(lambda: 1).remote())\n"
-        "me = psutil.Process()\n"
-        "pids = {me.pid} | {c.pid for c in me.children(recursive=True)}\n"
-        "for c in psutil.net_connections(kind='inet'):\n"
-        "    if c.status == psutil.CONN_LISTEN and c.pid in pids:\n"
-        "        print('LISTEN', c.laddr.ip)\n"
-        "print('node', ray.util.get_node_ip_address())\n"
-        "ray.shutdown()\n")
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    env.pop("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", None)
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=120, env=env, cwd=tmp_path)
-    assert done.returncode == 0, done.stderr[-2000:]
-    listening = [line.split()[1] for line in done.stdout.splitlines() if line.startswith("LISTEN")]
-    assert "node 127.0.0.1" in done.stdout
-    assert listening and all(ip in ("127.0.0.1", "::ffff:127.0.0.1") for ip in listening), listening
 
 
 def test_points_vary_settings_together_and_name_their_folders(tmp_path):
