@@ -29,7 +29,6 @@ from stoch2_analysis.summary import aggregate, format_summary, summarize
 from stoch2_analysis.trace import Trace, read_trace
 from stoch2_analysis.viz import add_visualisation
 from stoch2_sim import interfaces as I
-from stoch2_sim.simulator import SimConfig
 
 DEFAULT_CONTROLLER = "spine"
 
@@ -37,7 +36,7 @@ DEFAULT_CONTROLLER = "spine"
 def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict:
     """The bring-up's ros__parameters, complete: SimConfig's and SimNodeSettings' defaults,
     then what the template names, then the evaluation's own settings (spine, seed, start
-    noise, duration, and a spine torque limit other than the default), so an edit of the
+    noise, duration, and the spine torque limit where it names one), so an edit of the
     template's physics shows in the run."""
     params = yaml.safe_load(template.read_text())
     for node in ("sim_node", "policy_node", "recorder_node"):
@@ -46,8 +45,8 @@ def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict
     trial = config.sim_config(0)
     sim.update(spine_mode=trial.spine_mode, seed=trial.seed,
                start_noise_rad=trial.start_noise_rad, duration_s=float(seconds))
-    if trial.spine_torque_limit_nm != SimConfig.spine_torque_limit_nm:  # else the template's
-        sim["spine_torque_limit_nm"] = trial.spine_torque_limit_nm
+    if config.spine_torque_limit_nm is not None:  # else the template's
+        sim["spine_torque_limit_nm"] = config.spine_torque_limit_nm
     params["sim_node"]["ros__parameters"] = I.to_parameters(*I.from_parameters(sim))
     params["policy_node"]["ros__parameters"].update(controller=config.controller,
                                                     spine_mode=config.spine,

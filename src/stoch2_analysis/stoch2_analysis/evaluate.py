@@ -32,13 +32,15 @@ class EvalConfig:
     trials: int = 1
     seed: int = 0  # trial k uses seed + k
     start_noise_rad: float = 0.01  # [rad] start-pitch noise so that trials differ
-    spine_torque_limit_nm: float = SimConfig.spine_torque_limit_nm  # [N m] the spine motors'
+    spine_torque_limit_nm: float | None = None  # [N m] the spine motors' (None: SimConfig's,
+    #                                            or the graph template's)
 
     def sim_config(self, trial: int = 0) -> SimConfig:
         """The simulator settings of trial `trial`."""
+        limit = ({} if self.spine_torque_limit_nm is None
+                 else {"spine_torque_limit_nm": self.spine_torque_limit_nm})
         return SimConfig(spine_mode=self.spine, seed=self.seed + trial,
-                         start_noise_rad=self.start_noise_rad,
-                         spine_torque_limit_nm=self.spine_torque_limit_nm)
+                         start_noise_rad=self.start_noise_rad, **limit)
 
     @classmethod
     def trained(cls, controller: str, **settings) -> EvalConfig:

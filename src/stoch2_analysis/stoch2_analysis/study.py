@@ -156,7 +156,8 @@ def _trial_folder(out: Path, model: str, speed: float, label: str | None, trial:
 
 
 def _jobs(config: StudyConfig, out: Path) -> list[tuple]:
-    """(model, speed, controller, label, trial, folder) of every run."""
+    """(model, speed, controller, group, trial, folder) of every run; group is what the
+    bootstrap draws the run's policy as (seed_of)."""
     jobs = []
     for model in config.models:
         for speed in config.speeds:
@@ -166,7 +167,8 @@ def _jobs(config: StudyConfig, out: Path) -> list[tuple]:
             for controller, label in zip(controllers, labels, strict=True):
                 for trial in range(config.trials):
                     folder = _trial_folder(out, model, speed, label if nested else None, trial)
-                    jobs.append((model, speed, controller, label, trial, folder))
+                    group = seed_of(model, speed, controller, config, label)
+                    jobs.append((model, speed, controller, group, trial, folder))
     return jobs
 
 
@@ -199,7 +201,6 @@ def run_study(config: StudyConfig, out: Path) -> dict:
         for job, future in zip(jobs, futures, strict=True):
             model, speed, controller, label, trial, _ = job
             metrics, trace = future.result()
-            metrics["policy"] = seed_of(model, speed, controller, config, label)
             entry = results.setdefault(model, {}).setdefault(speed, {"trials": []})
             entry["trials"].append(metrics)
             entry.setdefault("policies", [])
@@ -208,7 +209,7 @@ def run_study(config: StudyConfig, out: Path) -> dict:
             entry["controller"] = ", ".join(labels_of(entry["policies"]))
             traces.setdefault((model, speed), trace)
             bar.update()
-            bar.write(f"study: {model} v_des {speed:g} {label} trial {trial}: "
+            bar.write(f"study: {model} v_des {speed:g} {Path(controller).stem} trial {trial}: "
                       f"{metrics['mean_speed_mps']:.3f} m/s" + (" (fell)" if metrics["fell"]
                                                                else ""))
     bar.close()

@@ -96,7 +96,5 @@ class LateralStabilizer:
 
     def extend(self, physical: np.ndarray, observation: np.ndarray) -> np.ndarray:
         """The physical 5-D action with (dr_m, steer) appended (7-D), from the observation's
-        quaternion; the 5-D action itself when the layer is off."""
-        if not self.config.active:
-            return physical
+        quaternion (Prior holds a stabiliser only when its gains are non-zero)."""
         return np.append(physical, self.offsets(observation[QUAT]))
