@@ -49,6 +49,10 @@ def test_reward_terms_by_hand():
     # N(2, 1) at 1.5 times sigma sqrt(2 pi) = exp(-0.25 / 2) = 0.8824969
     assert terms["velocity"] == pytest.approx(math.exp(-0.125))
     assert terms["energy"] == pytest.approx(-0.02 * 2.0)
+    assert "pitch" not in terms  # the study's reward: no pitch term unless asked
+    shaped = reward_terms(1.5, 2.0, EnvConfig(v_des=2.0, sigma=1.0, w_pitch=0.5), pitch_rad=-0.2)
+    assert shaped["pitch"] == pytest.approx(-0.5 * 0.04)
+    assert shaped["velocity"] == terms["velocity"] and shaped["energy"] == terms["energy"]
 
 
 def test_env_passes_gymnasium_checker_and_is_registered():

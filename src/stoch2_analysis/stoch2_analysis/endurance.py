@@ -26,7 +26,7 @@ import numpy as np
 from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_analysis.trace import Trace
-from stoch2_policy.controllers import RELEASED_POLICIES, make_controller
+from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, make_controller
 from stoch2_sim import robot as R
 
 
@@ -65,14 +65,16 @@ def until_fall(trace: Trace) -> Trace:
 
 
 def run(controllers: list[str], speeds: list[float], seconds: float, trials: int,
-        workers: int, graph_dir: Path | None = None) -> list[dict]:
-    """Every (controller, speed, seed) trial, spread over `workers` processes (graphs on
-    their own ROS domains when `graph_dir` is given)."""
+        workers: int, graph_dir: Path | None = None, first_seed: int = 0) -> list[dict]:
+    """Every (controller, speed, seed) trial, seeds first_seed .. first_seed + trials - 1,
+    spread over `workers` processes (graphs on their own ROS domains when `graph_dir` is
+    given)."""
     from tqdm import tqdm
 
     from stoch2_analysis.demo import graph_pool
 
-    jobs = [(c, v, seconds, s) for c in controllers for v in speeds for s in range(trials)]
+    jobs = [(c, v, seconds, s) for c in controllers for v in speeds
+            for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:
         jobs = [(*job, str(graph_dir / Path(job[0]).stem / f"v{job[1]:g}" / f"trial{job[3]}"))
                 for job in jobs]
@@ -104,10 +106,14 @@ def table(results: list[dict], seconds: float) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     """CLI entry point."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--controllers", nargs="+", default=sorted(RELEASED_POLICIES))
+    ap.add_argument("--controllers", nargs="+",
+                    default=sorted(RELEASED_SCHEDULES) + sorted(RELEASED_POLICIES))
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0])
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--trials", type=int, default=5)
+    ap.add_argument("--first-seed", type=int, default=0,
+                    help="start-noise seed of the first trial (the study's are 0-4; pick and "
+                    "release checks use others)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--out", type=Path, default=Path("runs/endurance"))
     ap.add_argument("--graph", action="store_true",
@@ -115,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     try:
         results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers,
-                      a.out / "graph" if a.graph else None)
+                      a.out / "graph" if a.graph else None, a.first_seed)
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

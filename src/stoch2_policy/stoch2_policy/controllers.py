@@ -14,6 +14,7 @@ import numpy as np
 
 from stoch2_policy.action import JointTargets, joint_targets
 from stoch2_policy.gait import BoundGait
+from stoch2_policy.schedule import is_schedule, read_schedule
 
 RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt",
                      "spine_cmd": "spine_cmd.pt", "rigid_cmd": "rigid_cmd.pt",
@@ -68,20 +69,33 @@ def command(controller: Controller, observation: np.ndarray, time_s: float,
     return joint_targets(controller.act(observation, time_s), spine_mode)
 
 
+RELEASED_SCHEDULES = {"spine_speeds": "spine_speeds.schedule.json",
+                      "rigid_speeds": "rigid_speeds.schedule.json"}
+"""Speed schedules in stoch2_policy/policies/ (schedule.py): each model's released
+fixed-speed lateral policies at 0.5, 1.0, 1.5 and 2.0 m/s behind one controller, the
+command picks the policy."""
+
+
 def policy_path(name: str) -> Path:
-    """File of a released policy name, or `name` itself taken as a path."""
+    """File of a released policy or schedule name, or `name` itself taken as a path."""
+    folder = Path(__file__).resolve().parent / "policies"
     if name in RELEASED_POLICIES:
-        return Path(__file__).resolve().parent / "policies" / RELEASED_POLICIES[name]
+        return folder / RELEASED_POLICIES[name]
+    if name in RELEASED_SCHEDULES:
+        return folder / RELEASED_SCHEDULES[name]
     return Path(name)
 
 
 def make_controller(name: str, v_des: float | None = None) -> Controller:
-    """'scripted', a released policy name (RELEASED_POLICIES) or a policy file path.
+    """'scripted', a released policy or schedule name (RELEASED_POLICIES,
+    RELEASED_SCHEDULES), a policy file path or a schedule file path (`*.schedule.json`).
 
     v_des: the commanded speed [m/s] for a speed-conditioned policy (ValueError outside
     its trained range); None keeps the speed its file records."""
     if name == "scripted":
         controller: Controller = ScriptedBound()
+    elif is_schedule(policy_path(name)):
+        controller = read_schedule(policy_path(name))
     else:
         from stoch2_policy.policy_file import load_policy  # torch only when needed
 

@@ -2,7 +2,9 @@
 
 Reward (the study's): r = w_vel * exp(-(v - v_des)^2 / (2 sigma^2)) - w_E * dE, i.e.
 w_vel * N(v_des, sigma^2) * sigma * sqrt(2 pi), with dE = sum |tau * omega| dt over the
-10 motors during the control step (summed at physics rate by the simulator).
+10 motors during the control step (summed at physics rate by the simulator). With
+w_pitch > 0 (not the study's; 0 by default) a pitch term - w_pitch * pitch^2 [rad] is
+added: the 60 s falls of the lateral policies are pitch-overs (docs/learning.md).
 
 With `speed_command=True` the env trains one policy for a range of speeds: the target
 v_des is drawn uniformly from [v_des_min, v_des_max] at each reset and again every
@@ -29,6 +31,7 @@ from stoch2_policy.lateral import LateralConfig
 from stoch2_policy.prior import PRIORS, RHYTHM_NAMES, Prior
 from stoch2_policy.rhythm import RhythmConfig
 from stoch2_sim import robot as R
+from stoch2_sim.geometry import rpy_of
 from stoch2_sim.simulator import SimConfig, Simulator
 
 
@@ -40,6 +43,7 @@ class EnvConfig:
     sigma: float = 1.0  # [m/s] width of the speed reward (the study does not give it)
     w_vel: float = 1.0  # weight of the speed term
     w_energy: float = 0.02  # [1/J] weight of the energy term
+    w_pitch: float = 0.0  # [1/rad^2] weight of the body-pitch penalty (not the study's; 0: off)
     episode_steps: int = 1000  # control steps per episode (10 s at 100 Hz)
     spine: str = "active"  # 'active' or 'rigid'
     prior: str = "scripted"  # 'scripted': residual on the scripted bound; 'none': plain;
@@ -106,13 +110,17 @@ class EnvConfig:
 
 
 def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
-                 v_des: float | None = None) -> dict[str, float]:
-    """The study's reward as named, weighted terms (their sum is the reward).
+                 v_des: float | None = None, pitch_rad: float = 0.0) -> dict[str, float]:
+    """The study's reward as named, weighted terms (their sum is the reward), and the
+    pitch penalty when config.w_pitch > 0.
 
     v_des: the current target speed (default config.v_des)."""
     v_des = config.v_des if v_des is None else v_des
     velocity = np.exp(-((speed_mps - v_des) ** 2) / (2.0 * config.sigma**2))
-    return {"velocity": config.w_vel * float(velocity), "energy": -config.w_energy * energy_j}
+    terms = {"velocity": config.w_vel * float(velocity), "energy": -config.w_energy * energy_j}
+    if config.w_pitch > 0.0:
+        terms["pitch"] = -config.w_pitch * pitch_rad**2
+    return terms
 
 
 class Stoch2BoundEnv(gym.Env):
@@ -177,7 +185,8 @@ class Stoch2BoundEnv(gym.Env):
         x = float(state.base_position[0])
         speed = (x - self._x) / sim.config.control_dt_s
         self._x = x
-        terms = reward_terms(speed, state.energy_j, self.config, self.v_des)
+        pitch = rpy_of(state.imu_orientation)[1] if self.config.w_pitch > 0.0 else 0.0
+        terms = reward_terms(speed, state.energy_j, self.config, self.v_des, pitch)
         terminated = R.is_fallen(state.imu_orientation, state.base_position[2])
         truncated = self._steps >= self.config.episode_steps
         info = {"speed_mps": speed, "energy_j": state.energy_j, "v_des": self.v_des,

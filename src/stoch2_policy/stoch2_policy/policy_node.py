@@ -2,6 +2,7 @@
 
     ros2 run stoch2_policy policy_node --ros-args -p controller:=scripted
     ros2 param set /policy_node v_des 1.5     # live, for a speed-conditioned policy
+                                              # or a speed schedule (switches policy)
 
 The command carries the stamp of the state it answers; the controller's time is that
 stamp in seconds (config.stamp_seconds, as the simulator keeps its own time), so lockstep
@@ -25,7 +26,8 @@ from rclpy.node import Node
 from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import Imu, JointState
 
-from stoch2_policy.controllers import RELEASED_POLICIES, command, make_controller
+from stoch2_policy.controllers import (RELEASED_POLICIES, RELEASED_SCHEDULES, command,
+                                       make_controller)
 from stoch2_policy.observation import assemble
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
@@ -40,9 +42,10 @@ from stoch2_sim.ros_node import (
 )
 
 DEFAULTS = {
-    "controller": "scripted",  # 'scripted', a released policy name or a policy file
+    "controller": "scripted",  # 'scripted', a released policy or schedule name, or a file
     "spine_mode": "active",  # must match the sim's spine_mode and the policy file's spine
-    "v_des": 2.0,  # [m/s] command of a speed-conditioned policy (others ignore it)
+    "v_des": 2.0,  # [m/s] command of a speed-conditioned policy or a schedule (others
+    #               ignore it)
     "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
     "driver_node": "sim_node",  # node whose spine_mode is checked at start ('': no check)
     "driver_wait_s": 10.0,  # [s] wall wait for the driver's parameters (then a warning)
@@ -50,10 +53,13 @@ DEFAULTS = {
 }
 SPECS = {
     "controller": I.ParamSpec("'scripted', a released policy name "
-                              f"({', '.join(RELEASED_POLICIES)}) or a policy file"),
+                              f"({', '.join(RELEASED_POLICIES)}), a released speed schedule "
+                              f"({', '.join(RELEASED_SCHEDULES)}), a policy file or a "
+                              "schedule file (*.schedule.json)"),
     "spine_mode": I.ParamSpec(f"one of {list(SPINE_MODES)}; must match the driver's "
                               "spine_mode and the policy file's spine"),
-    "v_des": I.ParamSpec("[m/s] command of a speed-conditioned policy; settable live",
+    "v_des": I.ParamSpec("[m/s] command of a speed-conditioned policy or speed schedule; "
+                         "settable live",
                          -10.0, 10.0, dynamic=True),
     "stats_file": I.ParamSpec("write the count of commands sent here as JSON at exit"),
     "driver_node": I.ParamSpec("node whose spine_mode is checked at start ('': no check)"),

@@ -1,0 +1,154 @@
+"""Speed schedules: one controller made of fixed-speed policies, the command picks which.
+
+The study's method trains one policy per target speed, and our attempts at one
+speed-conditioned policy did not learn to follow the command (docs/study/ablations). A
+schedule puts the per-speed policies of one model behind the Controller interface, as
+gain scheduling does with a family of linear controllers: `set_command(v)` switches to the
+policy trained nearest to v (ties go to the slower one), and the policies share their
+prior's settings, so the new policy takes over the rhythm's phase and the lateral
+stabiliser's state and the bound goes on without a restart. A schedule file is JSON:
+
+    {"format": "stoch2-schedule/1",
+     "policies": {"0.5": "spine_lateral_v0.5.pt", "1.0": "spine_lateral_v1.0.pt"}}
+
+with each file relative to the schedule's folder and trained at the speed it is listed
+under. Loading refuses a schedule whose policies disagree on the robot (spine mode and
+spine torque limit) or on the prior, naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+SCHEDULE_FORMAT = "stoch2-schedule/1"
+SUFFIX = ".schedule.json"
+SHARED = ("spine", "prior", "residual_scale", "gait", "generator", "lateral", "obs_names",
+          "action_names")
+"""Metadata every policy of a schedule must share (the robot, the prior, the layouts)."""
+
+
+class ScheduleError(ValueError):
+    """A schedule file that cannot be used; the message names the file and the field."""
+
+
+def is_schedule(path: str | Path) -> bool:
+    """Whether `path` names a schedule file (by its suffix)."""
+    return str(path).endswith(SUFFIX)
+
+
+def _speed(key: str, path: Path) -> float:
+    try:
+        v = float(key)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v > 0.0):
+        raise ScheduleError(f"{path}: policies key {key!r} is not a speed in m/s (> 0)")
+    return v
+
+
+def _torque_limit(meta: dict) -> float | None:
+    return (meta.get("env_config") or {}).get("spine_torque_limit_nm")
+
+
+class ScheduledController:
+    """Fixed-speed policies keyed by their target speed; the command picks the active one."""
+
+    def __init__(self, policies: dict[float, object], name: str):
+        if not policies:
+            raise ScheduleError(f"{name}: a schedule needs at least one policy")
+        self.name = name
+        self.policies = dict(sorted(policies.items()))
+        self.speeds = tuple(self.policies)
+        self.v_des = self.speeds[-1]
+        self.active = self.policies[self.v_des]
+        first = self.active.metadata
+        self.metadata = {**first, "v_des": self.v_des,
+                         "schedule": {f"{v:g}": p.name for v, p in self.policies.items()}}
+
+    def nearest(self, v_des: float) -> float:
+        """The trained speed the schedule uses for command `v_des` (ties: the slower)."""
+        return min(self.speeds, key=lambda v: (abs(v - v_des), v))
+
+    def set_command(self, v_des: float) -> None:
+        """Switch to the policy nearest `v_des`; ValueError outside the scheduled range."""
+        if not np.isfinite(v_des):
+            raise ValueError(f"commanded speed must be finite, got {v_des!r}")
+        lo, hi = self.speeds[0], self.speeds[-1]
+        if not lo <= v_des <= hi:
+            raise ValueError(f"commanded speed {v_des:g} m/s is outside the range [{lo:g}, "
+                             f"{hi:g}] schedule {self.name} covers")
+        speed = self.nearest(v_des)
+        if self.policies[speed] is not self.active:
+            new = self.policies[speed]
+            new.prior.take_state(self.active.prior)
+            self.active = new
+        self.v_des = speed
+        self.metadata["v_des"] = speed
+
+    def reset(self) -> None:
+        """Restart the active policy's prior (the phase, the stabiliser)."""
+        self.active.reset()
+
+    def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
+        """The active policy's physical action."""
+        return self.active.act(observation, time_s)
+
+
+def read_schedule(path: Path) -> ScheduledController:
+    """A schedule file as a controller; ScheduleError naming what is wrong."""
+    from stoch2_policy.policy_file import PolicyFileError, load_policy
+
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ScheduleError(f"{path}: cannot read a schedule: {exc}") from exc
+    if not isinstance(doc, dict) or doc.get("format") != SCHEDULE_FORMAT:
+        got = doc.get("format") if isinstance(doc, dict) else doc
+        raise ScheduleError(f"{path}: format {got!r}, this stack reads {SCHEDULE_FORMAT!r}")
+    entries = doc.get("policies")
+    if not isinstance(entries, dict) or not entries:
+        raise ScheduleError(f"{path}: policies must map speeds to policy files")
+    policies, first = {}, None
+    for key, file in entries.items():
+        speed = _speed(key, path)
+        if speed in policies:
+            raise ScheduleError(f"{path}: speed {speed:g} m/s is listed twice")
+        target = path.parent / str(file)
+        try:
+            policy = load_policy(target)
+        except (PolicyFileError, OSError) as exc:
+            raise ScheduleError(f"{path}: policy for {key} m/s: {exc}") from exc
+        meta = policy.metadata
+        if policy.takes_command:
+            raise ScheduleError(f"{path}: {file} is speed-conditioned; a schedule holds "
+                                "fixed-speed policies")
+        trained = float(meta.get("v_des", math.nan))
+        if not math.isclose(trained, speed, abs_tol=1e-9):
+            raise ScheduleError(f"{path}: {file} was trained at v_des {trained:g} m/s, "
+                                f"listed under {key}")
+        if first is None:
+            first = (file, meta)
+        else:
+            for field in SHARED:
+                if meta.get(field) != first[1].get(field):
+                    raise ScheduleError(f"{path}: {file} and {first[0]} differ in {field}: "
+                                        f"{meta.get(field)!r} against {first[1].get(field)!r}")
+            if _torque_limit(meta) != _torque_limit(first[1]):
+                raise ScheduleError(f"{path}: {file} and {first[0]} differ in "
+                                    f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
+                                    f" against {_torque_limit(first[1])!r}")
+        policies[speed] = policy
+    return ScheduledController(policies, str(path))
+
+
+def write_schedule(path: Path, files: dict[float, str]) -> Path:
+    """Write a schedule of `files` (speed -> file relative to the schedule's folder)."""
+    doc = {"format": SCHEDULE_FORMAT,
+           "policies": {f"{v:g}": str(f) for v, f in sorted(files.items())}}
+    Path(path).write_text(json.dumps(doc, indent=2) + "\n")
+    return Path(path)

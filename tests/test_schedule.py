@@ -1,0 +1,102 @@
+"""Speed schedules: the command picks a fixed-speed policy, the bound carries on, and files
+whose policies disagree are refused with the field named."""
+
+import json
+
+import numpy as np
+import pytest
+
+from stoch2_analysis.evaluate import EvalConfig, evaluate, trained_robot
+from stoch2_policy.controllers import RELEASED_SCHEDULES, make_controller, policy_path
+from stoch2_policy.schedule import ScheduleError, read_schedule, write_schedule
+from stoch2_sim.config import SimConfig
+from stoch2_sim.simulator import Simulator
+
+
+def _schedule(tmp_path, files: dict, name="two.schedule.json"):
+    return write_schedule(tmp_path / name, {v: str(policy_path(f)) for v, f in files.items()})
+
+
+@pytest.fixture
+def two(tmp_path):
+    return _schedule(tmp_path, {1.5: "spine_lateral_v1.5", 2.0: "spine_lateral"})
+
+
+def test_the_command_picks_the_nearest_trained_speed(two):
+    schedule = read_schedule(two)
+    assert schedule.speeds == (1.5, 2.0) and schedule.v_des == 2.0  # starts at the fastest
+    for command, used in ((1.5, 1.5), (1.6, 1.5), (1.75, 1.5), (1.8, 2.0), (2.0, 2.0)):
+        schedule.set_command(command)
+        assert schedule.v_des == used and schedule.metadata["v_des"] == used
+        assert schedule.active is schedule.policies[used]
+    for bad in (1.4, 2.1, float("nan")):
+        with pytest.raises(ValueError, match="range \\[1.5, 2\\]|finite"):
+            schedule.set_command(bad)
+    assert schedule.v_des == 2.0  # a refused command changes nothing
+
+
+def test_a_switch_carries_the_phase_and_the_heading_reference(two):
+    schedule = read_schedule(two)
+    sim = Simulator(SimConfig(seed=3, start_noise_rad=0.01))
+    schedule.reset()
+    from stoch2_policy import observation as O
+    for _ in range(37):
+        obs = O.from_state(sim.state)
+        sim.step(make_targets(schedule.act(obs, sim.state.time_s)))
+    old = schedule.active.prior
+    schedule.set_command(1.5)
+    new = schedule.active.prior
+    assert new is not old
+    assert new.rhythm.phase_rad == old.rhythm.phase_rad != 0.0
+    assert new.frequency_hz == old.frequency_hz
+    assert new.lateral.heading_ref == old.lateral.heading_ref
+    assert new.lateral._last == old.lateral._last is not None
+    sim.close()
+
+
+def make_targets(physical):
+    from stoch2_policy.action import joint_targets
+    return joint_targets(physical, "active").position
+
+
+def test_a_schedule_at_a_trained_speed_runs_exactly_that_policy(two):
+    alone = evaluate(EvalConfig.trained("spine_lateral_v1.5", v_des=1.5, seconds=1.0))
+    scheduled = evaluate(EvalConfig.trained(str(two), v_des=1.5, seconds=1.0))
+    assert scheduled["mean_speed_mps"] == alone["mean_speed_mps"]
+    assert scheduled["cot"] == alone["cot"]
+    assert trained_robot(str(two)) == {"spine": "active", "spine_torque_limit_nm": 7.0}
+
+
+@pytest.mark.parametrize(("files", "message"), [
+    ({1.5: "spine_lateral_v1.5", 2.0: "rigid_lateral"}, "differ in spine"),
+    ({1.5: "spine_lateral_v1.5", 2.0: "spine16_lateral"}, "spine_torque_limit_nm"),
+    ({1.0: "spine_lateral_v1.5"}, "trained at v_des 1.5 m/s, listed under 1"),
+    ({2.0: "spine_cmd"}, "speed-conditioned"),
+])
+def test_policies_that_disagree_are_refused_naming_the_field(tmp_path, files, message):
+    path = _schedule(tmp_path, files)
+    with pytest.raises(ScheduleError, match=message):
+        make_controller(str(path))
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("{", "cannot read a schedule"),
+    (json.dumps({"format": "stoch2-schedule/9", "policies": {}}), "format 'stoch2-schedule/9'"),
+    (json.dumps({"format": "stoch2-schedule/1", "policies": {}}), "policies must map"),
+    (json.dumps({"format": "stoch2-schedule/1", "policies": {"fast": "a.pt"}}), "'fast'"),
+    (json.dumps({"format": "stoch2-schedule/1", "policies": {"1.0": "missing.pt"}}),
+     "policy for 1.0 m/s"),
+])
+def test_a_bad_schedule_file_is_refused_naming_what(tmp_path, text, message):
+    path = tmp_path / "bad.schedule.json"
+    path.write_text(text)
+    with pytest.raises(ScheduleError, match=message):
+        read_schedule(path)
+
+
+@pytest.mark.parametrize("name", sorted(RELEASED_SCHEDULES))
+def test_released_schedules_cover_the_study_speeds(name):
+    schedule = make_controller(name)
+    assert schedule.speeds == (0.5, 1.0, 1.5, 2.0)
+    assert schedule.metadata["spine"] == ("active" if name.startswith("spine") else "rigid")
+    assert np.isfinite(schedule.metadata["v_des"])
