@@ -2,6 +2,7 @@
 whose policies disagree are refused with the field named."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -100,3 +101,39 @@ def test_released_schedules_cover_the_study_speeds(name):
     assert schedule.speeds == (0.5, 1.0, 1.5, 2.0)
     assert schedule.metadata["spine"] == ("active" if name.startswith("spine") else "rigid")
     assert np.isfinite(schedule.metadata["v_des"])
+    for speed, policy in schedule.policies.items():  # each entry keeps its provenance
+        provenance = json.loads(Path(policy.name).with_suffix(".provenance.json").read_text())
+        assert provenance["train_config"]["env"]["v_des"] == speed
+        assert Path(policy.name).with_suffix(".curve.csv").is_file()
+
+
+def _fake_run(folder, released: str):
+    """A run folder whose pick is a copy of a released policy."""
+    import shutil
+    folder.mkdir()
+    source = policy_path(released)
+    shutil.copyfile(source, folder / "policy_best.pt")
+    for ext in ("curve.csv", "curve.png", "provenance.json"):
+        shutil.copyfile(source.with_name(f"{released}.{ext}"), folder / ext)
+    return folder
+
+
+def test_release_builds_a_schedule_entry_by_entry_and_refuses_a_misfit(tmp_path, monkeypatch):
+    from stoch2_policy import release as rel
+    schedule = tmp_path / "spine_speeds.schedule.json"
+    monkeypatch.setattr(rel, "policy_path", lambda name: schedule)
+    rel.release(_fake_run(tmp_path / "a", "spine_lateral_v1.5"), "spine_speeds", True, 1.5)
+    rel.release(_fake_run(tmp_path / "b", "spine_lateral"), "spine_speeds", True, 2.0)
+    assert json.loads(schedule.read_text())["policies"] == {
+        "1.5": "spine_speeds/v1.5.pt", "2": "spine_speeds/v2.pt"}
+    assert (tmp_path / "spine_speeds" / "v2.provenance.json").is_file()
+    assert read_schedule(schedule).speeds == (1.5, 2.0)
+    before = (tmp_path / "spine_speeds" / "v2.pt").read_bytes()
+    with pytest.raises(ScheduleError, match="differ in spine"):
+        rel.release(_fake_run(tmp_path / "c", "rigid_lateral"), "spine_speeds", True, 2.0)
+    with pytest.raises(ValueError, match="trained at v_des 2.0, not 1"):
+        rel.release(tmp_path / "b", "spine_speeds", True, 1.0)
+    with pytest.raises(ValueError, match="give the --speed"):
+        rel.release(tmp_path / "b", "spine_speeds", True)
+    assert (tmp_path / "spine_speeds" / "v2.pt").read_bytes() == before  # nothing written
+    assert sorted(p.name for p in tmp_path.glob("*.json")) == ["spine_speeds.schedule.json"]

@@ -10,8 +10,8 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
     ],
-    package_data={PACKAGE: ["policies/*.pt", "policies/*.json", "policies/*.csv",
-                            "policies/*.png"]},
+    package_data={PACKAGE: [f"policies/{sub}*.{ext}" for sub in ("", "*/")
+                            for ext in ("pt", "json", "csv", "png")]},
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="Stoch 2 stack maintainers",

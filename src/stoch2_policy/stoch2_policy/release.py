@@ -2,11 +2,16 @@
 
     python -m stoch2_policy.release runs/train_active spine
     python -m stoch2_policy.release runs/train_active_cmd spine_cmd --best
+    python -m stoch2_policy.release runs/sweeps/speeds/spine7_v0.5_seed1 spine_speeds \
+        --best --speed 0.5
 
 Writes stoch2_policy/policies/NAME.pt with NAME.provenance.json, NAME.curve.csv and
 NAME.curve.png beside it, after checking that the policy file loads. --best releases
 policy_best.pt (the best periodic check) instead of the last iterate; its provenance
-is the one recorded at that check, with the whole run's under "run".
+is the one recorded at that check, with the whole run's under "run". A released speed
+schedule's name (RELEASED_SCHEDULES) with --speed V writes the policy as the schedule's
+entry for V: policies/NAME/vV.pt and its files, and the entry in NAME.schedule.json
+(created if need be); the policy must have been trained at V.
 """
 
 from __future__ import annotations
@@ -17,21 +22,59 @@ import shutil
 import sys
 from pathlib import Path
 
-from stoch2_policy.controllers import RELEASED_POLICIES, policy_path
+from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, policy_path
 from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
+from stoch2_policy.schedule import (SCHEDULE_FORMAT, SUFFIX, ScheduleError, read_schedule,
+                                    write_schedule)
 
 MAX_BYTES = 1 << 20
 
 
-def release(run: Path, name: str, best: bool = False) -> list[Path]:
-    """Copy the run's artifacts under the released name; returns the written files."""
+def release(run: Path, name: str, best: bool = False, speed: float | None = None) -> list[Path]:
+    """Copy the run's artifacts under the released name (or as the released schedule's
+    entry for `speed`); returns the written files."""
+    if name in RELEASED_SCHEDULES:
+        if speed is None:
+            raise ValueError(f"{name} is a speed schedule: give the --speed it runs the policy at")
+        schedule = policy_path(name)
+        entries = _checked_entries(schedule, speed, run / ("policy_best.pt" if best else
+                                                           "policy.pt"))
+        written = _copy(run, best, schedule.parent / name / f"v{speed:g}.pt")
+        return written + [write_schedule(schedule, entries)]
     if name not in RELEASED_POLICIES:
-        raise ValueError(f"release name must be one of {sorted(RELEASED_POLICIES)}, got {name}")
+        raise ValueError(f"release name must be one of {sorted(RELEASED_POLICIES)} or "
+                         f"{sorted(RELEASED_SCHEDULES)}, got {name}")
+    if speed is not None:
+        raise ValueError(f"--speed is for speed schedules ({sorted(RELEASED_SCHEDULES)})")
+    return _copy(run, best, policy_path(name))
+
+
+def _checked_entries(schedule: Path, speed: float, source: Path) -> dict[float, str]:
+    """The schedule's entries with `source` as `speed`'s, after checking (before anything is
+    written) that it was trained at that speed and agrees with the other entries."""
+    _, meta = read_policy(source)
+    if float(meta.get("v_des", float("nan"))) != speed:
+        raise ValueError(f"{source} was trained at v_des {meta.get('v_des')!r}, not {speed:g}")
+    entries: dict[float, str] = {}
+    if schedule.exists():
+        doc = json.loads(schedule.read_text())
+        if doc.get("format") != SCHEDULE_FORMAT:
+            raise ScheduleError(f"{schedule}: format {doc.get('format')!r}")
+        entries = {float(k): v for k, v in doc["policies"].items()}
+    trial = schedule.with_name(f".{schedule.name}.check{SUFFIX}")
+    try:
+        read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}))
+    finally:
+        trial.unlink(missing_ok=True)
+    return {**entries, speed: f"{schedule.name.removesuffix(SUFFIX)}/v{speed:g}.pt"}
+
+
+def _copy(run: Path, best: bool, target: Path) -> list[Path]:
     source = run / ("policy_best.pt" if best else "policy.pt")
     _, meta = read_policy(source)
     if source.stat().st_size > MAX_BYTES:
         raise ValueError(f"{source} is {source.stat().st_size} bytes, over the 1 MiB budget")
-    target = policy_path(name)
+    name = target.stem
     target.parent.mkdir(parents=True, exist_ok=True)
     pairs = [(source, target)] + [(run / src, target.with_name(f"{name}.{dst}"))
                                   for src, dst in (("curve.csv", "curve.csv"),
@@ -51,12 +94,15 @@ def main(argv: list[str] | None = None) -> int:
     """CLI entry point."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path, help="training output folder")
-    ap.add_argument("name", help="released name: " + ", ".join(RELEASED_POLICIES))
+    ap.add_argument("name", help="released name: " + ", ".join(RELEASED_POLICIES)
+                    + "; or a speed schedule with --speed: " + ", ".join(RELEASED_SCHEDULES))
+    ap.add_argument("--speed", type=float, default=None,
+                    help="[m/s] the schedule entry this policy becomes (trained at it)")
     ap.add_argument("--best", action="store_true",
                     help="release policy_best.pt (best periodic check), not the last policy")
     a = ap.parse_args(argv)
     try:
-        for path in release(a.run, a.name, a.best):
+        for path in release(a.run, a.name, a.best, a.speed):
             print(f"wrote {path}")
     except (PolicyFileError, ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
