@@ -137,3 +137,24 @@ def test_release_builds_a_schedule_entry_by_entry_and_refuses_a_misfit(tmp_path,
         rel.release(tmp_path / "b", "spine_speeds", True)
     assert (tmp_path / "spine_speeds" / "v2.pt").read_bytes() == before  # nothing written
     assert sorted(p.name for p in tmp_path.glob("*.json")) == ["spine_speeds.schedule.json"]
+
+
+def test_policy_node_switches_policy_on_a_live_v_des(two):
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from stoch2_policy.policy_node import PolicyNode
+
+    rclpy.init(args=["--ros-args", "-p", f"controller:={two}", "-p", "v_des:=1.5"])
+    try:
+        node = PolicyNode()
+        schedule = node.controller
+        assert schedule.v_des == 1.5 and schedule.active is schedule.policies[1.5]
+        assert node.set_parameters([Parameter("v_des", value=1.9)])[0].successful
+        assert schedule.active is schedule.policies[2.0]
+        result = node.set_parameters([Parameter("v_des", value=3.0)])[0]
+        assert not result.successful and "outside the range [1.5, 2]" in result.reason
+        assert schedule.v_des == 2.0
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
