@@ -158,3 +158,16 @@ def test_policy_node_switches_policy_on_a_live_v_des(two):
         node.destroy_node()
     finally:
         rclpy.shutdown()
+
+
+def test_a_command_profile_switches_the_schedule_while_it_runs(two):
+    from stoch2_analysis.endurance import parse_profile, profile_table, profile_trial
+    profile = parse_profile("0:2.0,1:1.5")
+    assert profile == [(0.0, 2.0), (1.0, 1.5)]
+    result = profile_trial(str(two), profile, 2.0, seed=0)
+    assert [s["v_des"] for s in result["segments"]] == [2.0, 1.5]
+    assert not result["fell"] and all(np.isfinite(s["speed_mps"]) for s in result["segments"])
+    assert "1 s: 1.5 m/s" in profile_table([result])[0]
+    for bad, message in (("1:2.0", "start at 0"), ("0:2.0,0:1.5", "increase"), ("0-2", "TIME:SPEED")):
+        with pytest.raises(ValueError, match=message):
+            parse_profile(bad)

@@ -9,6 +9,11 @@ fixed-speed policy runs its own speed whatever the target; the row says which it
 With `--graph` every trial runs through the node graph instead (lockstep, bags kept under
 OUT/graph/), several graphs at once on their own ROS domains; a trial's figures stop at
 its first fall, as in-process.
+
+`--profile 0:0.5,15:1.0,30:1.5,45:2.0` drives each controller through a command profile
+instead (in-process; a speed schedule or a speed-conditioned policy follows it, a
+fixed-speed one ignores it): the command changes at each time [s], as `ros2 param set
+/policy_node v_des` would, and OUT/profile.md gives the speed held in each segment.
 """
 
 from __future__ import annotations
@@ -50,6 +55,67 @@ def trial(controller: str, v_des: float, seconds: float, seed: int,
 
 
 TEMPLATE = "config/demo.yaml"
+
+
+def parse_profile(text: str) -> list[tuple[float, float]]:
+    """'t0:v0,t1:v1,...' -> [(t0, v0), ...], times from 0 and increasing; ValueError naming
+    the entry that is not."""
+    out = []
+    for entry in text.split(","):
+        try:
+            t, v = (float(x) for x in entry.split(":"))
+        except ValueError:
+            raise ValueError(f"profile entry {entry!r} is not TIME:SPEED") from None
+        if out and t <= out[-1][0] or not out and t != 0.0:
+            raise ValueError(f"profile entry {entry!r}: times start at 0 and increase")
+        out.append((t, v))
+    return out
+
+
+def profile_trial(controller: str, profile: list[tuple[float, float]], seconds: float,
+                  seed: int) -> dict:
+    """One in-process trial whose command follows `profile`: per segment, the command, the
+    speed held (its second half, after the change has settled) and whether it fell there."""
+    config = EvalConfig.trained(controller, v_des=profile[0][1], seconds=seconds, seed=seed)
+    agent = make_controller(controller, profile[0][1])
+    steps = {round(t / config.sim_config(0).control_dt_s): v for t, v in profile}
+
+    def watch(_sim, k):
+        if k in steps and k > 0:
+            agent.set_command(steps[k])
+
+    trace = run_trial(config.sim_config(0), agent, seconds, watch)
+    x, t = trace.base_position[:, 0], trace.time_s
+    bounds = [p[0] for p in profile] + [seconds]
+    segments = []
+    for (start, v), end in zip(profile, bounds[1:], strict=True):
+        mid = (start + end) / 2.0
+        i, j = np.searchsorted(t, mid), np.searchsorted(t, end, side="right") - 1
+        held = float((x[j] - x[i]) / (t[j] - t[i])) if j > i else float("nan")
+        segments.append({"from_s": start, "v_des": v, "speed_mps": held,
+                         "fell": bool(trace.fell and t[-1] <= end and t[-1] >= start)})
+    return {"controller": controller, "seed": seed, "seconds": seconds, "fell": bool(trace.fell),
+            "seconds_run": round(float(t[-1]), 2), "segments": segments}
+
+
+def profile_table(results: list[dict]) -> list[str]:
+    """Markdown: per controller and segment, the speed held over the seeds and the falls."""
+    first = results[0]["segments"]
+    rows = ["| controller | falls | " + " | ".join(
+                f"{s['from_s']:g} s: {s['v_des']:g} m/s" for s in first) + " |",
+            "|---|---|" + "---|" * len(first)]
+    for controller in sorted({r["controller"] for r in results}):
+        group = [r for r in results if r["controller"] == controller]
+        cells = []
+        for i in range(len(first)):
+            held = np.array([r["segments"][i]["speed_mps"] for r in group], dtype=float)
+            held = held[np.isfinite(held)]
+            cells.append(f"{held.mean():.2f} ± {held.std():.2f}" if held.size else "–")
+        falls = [r["seconds_run"] for r in group if r["fell"]]
+        rows.append(f"| {controller} | {len(falls)}/{len(group)}"
+                    f"{' (first at ' + format(min(falls), 'g') + ' s)' if falls else ''} | "
+                    + " | ".join(cells) + " |")
+    return rows
 
 
 def until_fall(trace: Trace) -> Trace:
@@ -118,7 +184,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("runs/endurance"))
     ap.add_argument("--graph", action="store_true",
                     help="through the node graph (bags under OUT/graph/), not in-process")
+    ap.add_argument("--profile", default="",
+                    help="a command profile TIME:SPEED,... instead of fixed speeds (in-process)")
     a = ap.parse_args(argv)
+    if a.profile:
+        return _run_profile(a)
     try:
         results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers,
                       a.out / "graph" if a.graph else None, a.first_seed)
@@ -129,6 +199,29 @@ def main(argv: list[str] | None = None) -> int:
     (a.out / "endurance.json").write_text(json.dumps(results, indent=2) + "\n")
     rows = table(results, a.seconds)
     (a.out / "endurance.md").write_text("\n".join(rows) + "\n")
+    print("\n".join(rows))
+    return 0
+
+
+def _run_profile(a) -> int:
+    try:
+        profile = parse_profile(a.profile)
+        for c in a.controllers:  # every command of the profile must be one it takes
+            agent = make_controller(c)
+            for _, v in profile:
+                agent.set_command(v)
+        with ProcessPoolExecutor(max_workers=a.workers) as pool:
+            futures = [pool.submit(profile_trial, c, profile, a.seconds, s)
+                       for c in a.controllers
+                       for s in range(a.first_seed, a.first_seed + a.trials)]
+            results = [f.result() for f in futures]
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    a.out.mkdir(parents=True, exist_ok=True)
+    (a.out / "profile.json").write_text(json.dumps(results, indent=2) + "\n")
+    rows = profile_table(results)
+    (a.out / "profile.md").write_text("\n".join(rows) + "\n")
     print("\n".join(rows))
     return 0
 
