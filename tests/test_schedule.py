@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from stoch2_analysis.evaluate import EvalConfig, evaluate, trained_robot
 from stoch2_policy.controllers import RELEASED_SCHEDULES, make_controller, policy_path
@@ -36,22 +37,35 @@ def test_the_command_picks_the_nearest_trained_speed(two):
     assert schedule.v_des == 2.0  # a refused command changes nothing
 
 
-def test_a_switch_carries_the_phase_and_the_heading_reference(two):
+def test_a_switch_keeps_the_prior_and_crossfades_the_actors(two):
+    from stoch2_policy import observation as O
     schedule = read_schedule(two)
+    assert schedule.blend_steps == 50  # 0.5 s at 100 Hz
     sim = Simulator(SimConfig(seed=3, start_noise_rad=0.01))
     schedule.reset()
-    from stoch2_policy import observation as O
     for _ in range(37):
-        obs = O.from_state(sim.state)
-        sim.step(make_targets(schedule.act(obs, sim.state.time_s)))
-    old = schedule.active.prior
+        sim.step(make_targets(schedule.act(O.from_state(sim.state), sim.state.time_s)))
+    prior, phase = schedule.prior, schedule.prior.rhythm.phase_rad
+    heading = prior.lateral.heading_ref
+    old, new = schedule.policies[2.0], schedule.policies[1.5]
     schedule.set_command(1.5)
-    new = schedule.active.prior
-    assert new is not old
-    assert new.rhythm.phase_rad == old.rhythm.phase_rad != 0.0
-    assert new.frequency_hz == old.frequency_hz
-    assert new.lateral.heading_ref == old.lateral.heading_ref
-    assert new.lateral._last == old.lateral._last is not None
+    assert schedule.prior is prior and prior.rhythm.phase_rad == phase != 0.0
+    obs = O.from_state(sim.state)
+    x = torch.as_tensor(O.policy_input(obs, prior.observation(), None), dtype=torch.float32)
+    with torch.no_grad():
+        a, b = old.actor(x).numpy(), new.actor(x).numpy()
+    prior.rhythm.phase_rad, expected = phase, 50 / 51 * a + 1 / 51 * b
+    saved = (prior.rhythm.phase_rad, prior.lateral._last, prior.lateral.heading_ref)
+    got = schedule.act(obs, sim.state.time_s)
+    prior.rhythm.phase_rad, prior.lateral._last, prior.lateral.heading_ref = saved
+    reference = new.prior
+    reference.rhythm.phase_rad, reference.lateral._last = saved[0], saved[1]
+    reference.lateral.heading_ref = saved[2]
+    assert np.allclose(got, reference.action(expected, sim.state.time_s, obs))
+    assert prior.lateral.heading_ref == heading
+    for _ in range(49):
+        schedule.act(obs, sim.state.time_s)
+    assert schedule._blend_left == 0  # then the new actor alone
     sim.close()
 
 

@@ -80,10 +80,6 @@ class LateralStabilizer:
         self._last: tuple[float, float] | None = None
         self.heading_ref = 0.0
 
-    def take_state(self, other: LateralStabilizer) -> None:
-        """Carry on from `other`'s last angles and heading reference."""
-        self._last, self.heading_ref = other._last, other.heading_ref
-
     def offsets(self, quat_xyzw) -> tuple[float, float]:
         """(dr_m, steer) for this control step from the IMU quaternion (x, y, z, w)."""
         c = self.config

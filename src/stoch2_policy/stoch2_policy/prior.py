@@ -82,18 +82,6 @@ class Prior:
             self.rhythm.reset()
             self.frequency_hz = float("nan")
 
-    def take_state(self, other: Prior) -> None:
-        """Carry on from `other`'s state (a speed schedule's switch): the rhythm's phase and
-        frequency and the stabiliser's last angles and heading reference. Both priors must
-        have the same settings (ValueError otherwise)."""
-        if other.metadata() != self.metadata():
-            raise ValueError("take_state: the priors differ in their settings")
-        if self.rhythm:
-            self.rhythm.phase_rad = other.rhythm.phase_rad
-        self.frequency_hz = other.frequency_hz
-        if self.lateral:
-            self.lateral.take_state(other.lateral)
-
     def observation(self) -> np.ndarray:
         """Inputs the prior adds to the observation: (sin phi, cos phi), or none."""
         return self.rhythm.observation() if self.rhythm else np.zeros(0, dtype=np.float32)

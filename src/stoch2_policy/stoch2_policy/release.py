@@ -24,7 +24,7 @@ from pathlib import Path
 
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, policy_path
 from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
-from stoch2_policy.schedule import (SCHEDULE_FORMAT, SUFFIX, ScheduleError, read_schedule,
+from stoch2_policy.schedule import (BLEND_S, SCHEDULE_FORMAT, SUFFIX, ScheduleError, read_schedule,
                                     write_schedule)
 
 MAX_BYTES = 1 << 20
@@ -37,10 +37,10 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
         if speed is None:
             raise ValueError(f"{name} is a speed schedule: give the --speed it runs the policy at")
         schedule = policy_path(name)
-        entries = _checked_entries(schedule, speed, run / ("policy_best.pt" if best else
-                                                           "policy.pt"))
+        entries, blend = _checked_entries(schedule, speed, run / ("policy_best.pt" if best
+                                                                  else "policy.pt"))
         written = _copy(run, best, schedule.parent / name / f"v{speed:g}.pt")
-        return written + [write_schedule(schedule, entries)]
+        return written + [write_schedule(schedule, entries, blend)]
     if name not in RELEASED_POLICIES:
         raise ValueError(f"release name must be one of {sorted(RELEASED_POLICIES)} or "
                          f"{sorted(RELEASED_SCHEDULES)}, got {name}")
@@ -49,24 +49,28 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
     return _copy(run, best, policy_path(name))
 
 
-def _checked_entries(schedule: Path, speed: float, source: Path) -> dict[float, str]:
-    """The schedule's entries with `source` as `speed`'s, after checking (before anything is
-    written) that it was trained at that speed and agrees with the other entries."""
+def _checked_entries(schedule: Path, speed: float,
+                     source: Path) -> tuple[dict[float, str], float]:
+    """The schedule's entries with `source` as `speed`'s, and its blend_s, after checking
+    (before anything is written) that it was trained at that speed and agrees with the
+    other entries."""
     _, meta = read_policy(source)
     if float(meta.get("v_des", float("nan"))) != speed:
         raise ValueError(f"{source} was trained at v_des {meta.get('v_des')!r}, not {speed:g}")
     entries: dict[float, str] = {}
+    blend = BLEND_S
     if schedule.exists():
         doc = json.loads(schedule.read_text())
         if doc.get("format") != SCHEDULE_FORMAT:
             raise ScheduleError(f"{schedule}: format {doc.get('format')!r}")
         entries = {float(k): v for k, v in doc["policies"].items()}
+        blend = doc.get("blend_s", BLEND_S)
     trial = schedule.with_name(f".{schedule.name}.check{SUFFIX}")
     try:
-        read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}))
+        read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}, blend))
     finally:
         trial.unlink(missing_ok=True)
-    return {**entries, speed: f"{schedule.name.removesuffix(SUFFIX)}/v{speed:g}.pt"}
+    return {**entries, speed: f"{schedule.name.removesuffix(SUFFIX)}/v{speed:g}.pt"}, blend
 
 
 def _copy(run: Path, best: bool, target: Path) -> list[Path]:

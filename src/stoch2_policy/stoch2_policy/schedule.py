@@ -4,11 +4,13 @@ The study's method trains one policy per target speed, and our attempts at one
 speed-conditioned policy did not learn to follow the command (docs/study/ablations). A
 schedule puts the per-speed policies of one model behind the Controller interface, as
 gain scheduling does with a family of linear controllers: `set_command(v)` switches to the
-policy trained nearest to v (ties go to the slower one), and the policies share their
-prior's settings, so the new policy takes over the rhythm's phase and the lateral
-stabiliser's state and the bound goes on without a restart. A schedule file is JSON:
+policy trained nearest to v (ties go to the slower one). The policies share their prior's
+settings, so the schedule holds one prior (the rhythm's phase, the lateral stabiliser)
+under all of their actors: a switch does not restart the bound, and over `blend_s` after
+it the raw output fades linearly from the old actor's to the new one's. A schedule file is
+JSON:
 
-    {"format": "stoch2-schedule/1",
+    {"format": "stoch2-schedule/1", "blend_s": 0.5,
      "policies": {"0.5": "spine_lateral_v0.5.pt", "1.0": "spine_lateral_v1.0.pt"}}
 
 with each file relative to the schedule's folder and trained at the speed it is listed
@@ -23,8 +25,14 @@ import math
 from pathlib import Path
 
 import numpy as np
+import torch
+
+from stoch2_policy import observation as O
+from stoch2_policy.prior import Prior
+from stoch2_sim.config import SimConfig
 
 SCHEDULE_FORMAT = "stoch2-schedule/1"
+BLEND_S = 0.5  # [s] default crossfade after a switch
 SUFFIX = ".schedule.json"
 SHARED = ("spine", "prior", "residual_scale", "gait", "generator", "lateral", "obs_names",
           "action_names")
@@ -55,9 +63,10 @@ def _torque_limit(meta: dict) -> float | None:
 
 
 class ScheduledController:
-    """Fixed-speed policies keyed by their target speed; the command picks the active one."""
+    """Fixed-speed policies keyed by their target speed over one prior; the command picks
+    the active actor."""
 
-    def __init__(self, policies: dict[float, object], name: str):
+    def __init__(self, policies: dict[float, object], name: str, blend_s: float = BLEND_S):
         if not policies:
             raise ScheduleError(f"{name}: a schedule needs at least one policy")
         self.name = name
@@ -66,6 +75,10 @@ class ScheduledController:
         self.v_des = self.speeds[-1]
         self.active = self.policies[self.v_des]
         first = self.active.metadata
+        self.prior = Prior.from_metadata(first)
+        dt = self.prior.rhythm.config.control_dt_s if self.prior.rhythm else SimConfig().control_dt_s
+        self.blend_steps = max(0, round(blend_s / dt))
+        self._previous, self._blend_left = None, 0
         self.metadata = {**first, "v_des": self.v_des,
                          "schedule": {f"{v:g}": p.name for v, p in self.policies.items()}}
 
@@ -83,19 +96,28 @@ class ScheduledController:
                              f"{hi:g}] schedule {self.name} covers")
         speed = self.nearest(v_des)
         if self.policies[speed] is not self.active:
-            new = self.policies[speed]
-            new.prior.take_state(self.active.prior)
-            self.active = new
+            self._previous, self._blend_left = self.active, self.blend_steps
+            self.active = self.policies[speed]
         self.v_des = speed
         self.metadata["v_des"] = speed
 
     def reset(self) -> None:
-        """Restart the active policy's prior (the phase, the stabiliser)."""
-        self.active.reset()
+        """Restart the prior (the phase, the stabiliser) and end any crossfade."""
+        self.prior.reset()
+        self._previous, self._blend_left = None, 0
 
+    @torch.no_grad()
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
-        """The active policy's physical action."""
-        return self.active.act(observation, time_s)
+        """The active actor's output (crossfaded from the previous one's just after a
+        switch) through the schedule's prior: as PolicyController.act for one policy."""
+        x = torch.as_tensor(O.policy_input(observation, self.prior.observation(), None),
+                            dtype=torch.float32)
+        out = self.active.actor(x).numpy()
+        if self._blend_left > 0:
+            w = self._blend_left / (self.blend_steps + 1)
+            out = w * self._previous.actor(x).numpy() + (1.0 - w) * out
+            self._blend_left -= 1
+        return self.prior.action(out, time_s, observation)
 
 
 def read_schedule(path: Path) -> ScheduledController:
@@ -143,12 +165,16 @@ def read_schedule(path: Path) -> ScheduledController:
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
                                     f" against {_torque_limit(first[1])!r}")
         policies[speed] = policy
-    return ScheduledController(policies, str(path))
+    blend = doc.get("blend_s", BLEND_S)
+    if not (isinstance(blend, (int, float)) and not isinstance(blend, bool)
+            and 0.0 <= blend < math.inf):
+        raise ScheduleError(f"{path}: blend_s is {blend!r}, needs a number of seconds >= 0")
+    return ScheduledController(policies, str(path), float(blend))
 
 
-def write_schedule(path: Path, files: dict[float, str]) -> Path:
+def write_schedule(path: Path, files: dict[float, str], blend_s: float = BLEND_S) -> Path:
     """Write a schedule of `files` (speed -> file relative to the schedule's folder)."""
-    doc = {"format": SCHEDULE_FORMAT,
+    doc = {"format": SCHEDULE_FORMAT, "blend_s": blend_s,
            "policies": {f"{v:g}": str(f) for v, f in sorted(files.items())}}
     Path(path).write_text(json.dumps(doc, indent=2) + "\n")
     return Path(path)
