@@ -182,6 +182,7 @@ def test_a_command_profile_switches_the_schedule_while_it_runs(two):
     assert [s["v_des"] for s in result["segments"]] == [2.0, 1.5]
     assert not result["fell"] and all(np.isfinite(s["speed_mps"]) for s in result["segments"])
     assert "1 s: 1.5 m/s" in profile_table([result])[0]
-    for bad, message in (("1:2.0", "start at 0"), ("0:2.0,0:1.5", "increase"), ("0-2", "TIME:SPEED")):
+    for bad, message in (("1:2.0", "start at 0"), ("0:2.0,0:1.5", "increase"),
+                         ("0-2", "TIME:SPEED")):
         with pytest.raises(ValueError, match=message):
             parse_profile(bad)

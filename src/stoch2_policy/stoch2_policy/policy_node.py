@@ -26,8 +26,12 @@ from rclpy.node import Node
 from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import Imu, JointState
 
-from stoch2_policy.controllers import (RELEASED_POLICIES, RELEASED_SCHEDULES, command,
-                                       make_controller)
+from stoch2_policy.controllers import (
+    RELEASED_POLICIES,
+    RELEASED_SCHEDULES,
+    command,
+    make_controller,
+)
 from stoch2_policy.observation import assemble
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R

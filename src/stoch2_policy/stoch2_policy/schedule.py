@@ -76,7 +76,8 @@ class ScheduledController:
         self.active = self.policies[self.v_des]
         first = self.active.metadata
         self.prior = Prior.from_metadata(first)
-        dt = self.prior.rhythm.config.control_dt_s if self.prior.rhythm else SimConfig().control_dt_s
+        rhythm = self.prior.rhythm
+        dt = rhythm.config.control_dt_s if rhythm else SimConfig().control_dt_s
         self.blend_steps = max(0, round(blend_s / dt))
         self._previous, self._blend_left = None, 0
         self.metadata = {**first, "v_des": self.v_des,
