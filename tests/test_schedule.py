@@ -110,6 +110,17 @@ def test_a_bad_schedule_file_is_refused_naming_what(tmp_path, text, message):
 
 
 @pytest.mark.parametrize("name", sorted(RELEASED_SCHEDULES))
+def test_released_schedules_still_run_every_speed_in_one_run(name):
+    """Regression of each entry: one in-process run through every scheduled speed."""
+    from stoch2_analysis.endurance import parse_profile, profile_trial
+    result = profile_trial(name, parse_profile("0:0.5,1:1.0,2:1.5,3:2.0"), 4.0, seed=0)
+    assert not result["fell"]
+    speeds = [s["speed_mps"] for s in result["segments"]]
+    assert all(np.isfinite(speeds)) and speeds[-1] > speeds[0]
+    print(name, [round(v, 2) for v in speeds])
+
+
+@pytest.mark.parametrize("name", sorted(RELEASED_SCHEDULES))
 def test_released_schedules_cover_the_study_speeds(name):
     schedule = make_controller(name)
     assert schedule.speeds == (0.5, 1.0, 1.5, 2.0)
