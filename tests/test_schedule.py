@@ -113,7 +113,7 @@ def test_a_bad_schedule_file_is_refused_naming_what(tmp_path, text, message):
 def test_released_schedules_still_run_every_speed_in_one_run(name):
     """Regression of each entry: one in-process run through every scheduled speed."""
     from stoch2_analysis.endurance import parse_profile, profile_trial
-    result = profile_trial(name, parse_profile("0:0.5,1:1.0,2:1.5,3:2.0"), 4.0, seed=0)
+    result = profile_trial(name, parse_profile("0:0.5,1:1.0,2:1.5,3:2.0,4:2.5"), 5.0, seed=0)
     assert not result["fell"]
     speeds = [s["speed_mps"] for s in result["segments"]]
     assert all(np.isfinite(speeds)) and speeds[-1] > speeds[0]
@@ -123,7 +123,7 @@ def test_released_schedules_still_run_every_speed_in_one_run(name):
 @pytest.mark.parametrize("name", sorted(RELEASED_SCHEDULES))
 def test_released_schedules_cover_the_study_speeds(name):
     schedule = make_controller(name)
-    assert schedule.speeds == (0.5, 1.0, 1.5, 2.0)
+    assert schedule.speeds == (0.5, 1.0, 1.5, 2.0, 2.5)
     assert schedule.metadata["spine"] == ("active" if name.startswith("spine") else "rigid")
     assert np.isfinite(schedule.metadata["v_des"])
     for speed, policy in schedule.policies.items():  # each entry keeps its provenance

@@ -71,9 +71,10 @@ def command(controller: Controller, observation: np.ndarray, time_s: float,
 
 RELEASED_SCHEDULES = {"spine_speeds": "spine_speeds.schedule.json",
                       "rigid_speeds": "rigid_speeds.schedule.json"}
-"""Speed schedules in stoch2_policy/policies/ (schedule.py): each model's released
-fixed-speed lateral policies at 0.5, 1.0, 1.5 and 2.0 m/s behind one controller, the
-command picks the policy."""
+"""Speed schedules in stoch2_policy/policies/ (schedule.py): each model's fixed-speed
+lateral policies at 0.5, 1.0, 1.5, 2.0 and 2.5 m/s (7 N m spine motors for the spine,
+each entry the best of its training seeds on held-out 60 s runs, docs/study/README.md)
+behind one controller; the command picks the policy."""
 
 
 def policy_path(name: str) -> Path:
