@@ -1,5 +1,7 @@
 """The long-run check: its trial record and its table."""
 
+import json
+
 from stoch2_analysis.endurance import main, table
 
 
@@ -8,6 +10,20 @@ def test_endurance_runs_and_tabulates(tmp_path, capsys):
                  "--trials", "2", "--workers", "1", "--out", str(tmp_path)]) == 0
     printed = capsys.readouterr().out
     assert "| scripted | 1 | 0/2 |" in printed and (tmp_path / "endurance.json").is_file()
+    assert main(["--controllers", "scripted", "--speeds", "1.0", "--seconds", "0.2",
+                 "--trials", "2", "--first-seed", "200", "--workers", "1",
+                 "--out", str(tmp_path / "held_out")]) == 0
+    rows = json.loads((tmp_path / "held_out" / "endurance.json").read_text())
+    assert [r["seed"] for r in rows] == [200, 201]  # held-out seeds, apart from 0-4
+
+
+def test_a_bad_profile_or_a_command_a_controller_refuses_is_a_clear_error(tmp_path, capsys):
+    base = ["--seconds", "1", "--trials", "1", "--workers", "1", "--out", str(tmp_path)]
+    assert main(["--controllers", "scripted", "--profile", "1:0.5", *base]) == 2
+    assert "times start at 0" in capsys.readouterr().err
+    assert main(["--controllers", "spine_speeds", "--profile", "0:0.5,0.5:3.0", *base]) == 2
+    assert "outside the range" in capsys.readouterr().err
+    assert not (tmp_path / "profile.json").exists()  # nothing half-written
 
 
 def test_table_counts_falls_and_the_first_fall():
