@@ -23,21 +23,24 @@ STEPS = round(SECONDS / 0.01)
 RHYTHM_SECONDS = 3.0  # [s] sim time of the learned-rhythm parity run
 
 
-def graph_config(path, controller: str = "scripted", seconds: float = SECONDS) -> str:
+def graph_config(path, controller: str = "scripted", seconds: float = SECONDS,
+                 v_des: float = 2.0) -> str:
     """ros__parameters for the three nodes, the sim matching EvalConfig().sim_config(0)."""
     settings = I.SimNodeSettings(mode="lockstep", duration_s=seconds, watchdog_timeout_s=30.0,
                                  wait_subscribers=2, wait_all_topics=True)
     params = {
         "sim_node": {"ros__parameters": I.to_parameters(EvalConfig().sim_config(0), settings)},
-        "policy_node": {"ros__parameters": {"controller": controller, "spine_mode": "active"}},
+        "policy_node": {"ros__parameters": {"controller": controller, "spine_mode": "active",
+                                            "v_des": v_des}},
         "recorder_node": {"ros__parameters": {"topics": [t.name for t in I.TOPICS]}},
     }
     path.write_text(yaml.safe_dump(params))
     return str(path)
 
 
-def _run_graph(tmp, controller: str, seconds: float) -> dict:
-    config = bringup.BringupConfig(config=graph_config(tmp / "graph.yaml", controller, seconds),
+def _run_graph(tmp, controller: str, seconds: float, v_des: float = 2.0) -> dict:
+    config = bringup.BringupConfig(config=graph_config(tmp / "graph.yaml", controller, seconds,
+                                                       v_des),
                                    out=str(tmp / "bag"), duration_s=seconds,
                                    log_dir=str(tmp / "logs"), wall_limit_s=60.0)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
@@ -157,12 +160,14 @@ def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
     assert set(read_bag(out)) == {t.name for t in I.TOPICS}
 
 
-def test_lockstep_graph_runs_the_released_lateral_policy_as_in_process(tmp_path):
-    """A trained policy with the lateral stabiliser (controller state: last angles, heading
-    reference) through the graph, against run_trial, to 1e-9."""
-    graph = _run_graph(tmp_path, "spine_lateral", RHYTHM_SECONDS)
+def test_lockstep_graph_runs_the_released_spine_schedule_as_in_process(tmp_path):
+    """The released speed schedule at a speed other than its fastest (so the policy node
+    switches entry before its first state), whose entries are trained policies with the
+    lateral stabiliser (controller state: last angles, heading reference), through the
+    graph against run_trial, to 1e-9."""
+    graph = _run_graph(tmp_path, "spine_speeds", RHYTHM_SECONDS, v_des=1.5)
     assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
-    controller = make_controller("spine_lateral")
+    controller = make_controller("spine_speeds", 1.5)
     act, offsets = controller.act, []
 
     def recording_act(observation, time_s):

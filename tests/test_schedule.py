@@ -197,3 +197,10 @@ def test_a_command_profile_switches_the_schedule_while_it_runs(two):
                          ("0-2", "TIME:SPEED")):
         with pytest.raises(ValueError, match=message):
             parse_profile(bad)
+
+
+def test_a_command_before_the_first_step_is_not_a_switch(two):
+    """The policy node builds the controller and sets its start-up v_des without a reset:
+    that must start the entry at once, as run_trial's reset does."""
+    schedule = make_controller(str(two), 1.5)
+    assert schedule.active is schedule.policies[1.5] and schedule._blend_left == 0

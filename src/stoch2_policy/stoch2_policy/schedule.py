@@ -7,7 +7,9 @@ gain scheduling does with a family of linear controllers: `set_command(v)` switc
 policy trained nearest to v (ties go to the slower one). The policies share their prior's
 settings, so the schedule holds one prior (the rhythm's phase, the lateral stabiliser)
 under all of their actors: a switch does not restart the bound, and over `blend_s` after
-it the raw output fades linearly from the old actor's to the new one's. A schedule file is
+it the raw output fades linearly from the old actor's to the new one's. A command given
+before the first step (the policy node's start-up v_des) is not a switch: that entry
+runs from the start, in the graph as in-process. A schedule file is
 JSON:
 
     {"format": "stoch2-schedule/1", "blend_s": 0.5,
@@ -79,7 +81,7 @@ class ScheduledController:
         rhythm = self.prior.rhythm
         dt = rhythm.config.control_dt_s if rhythm else SimConfig().control_dt_s
         self.blend_steps = max(0, round(blend_s / dt))
-        self._previous, self._blend_left = None, 0
+        self._previous, self._blend_left, self._steps = None, 0, 0
         self.metadata = {**first, "v_des": self.v_des,
                          "schedule": {f"{v:g}": p.name for v, p in self.policies.items()}}
 
@@ -97,7 +99,8 @@ class ScheduledController:
                              f"{hi:g}] schedule {self.name} covers")
         speed = self.nearest(v_des)
         if self.policies[speed] is not self.active:
-            self._previous, self._blend_left = self.active, self.blend_steps
+            if self._steps > 0:  # the bound is running: crossfade (before it: at once)
+                self._previous, self._blend_left = self.active, self.blend_steps
             self.active = self.policies[speed]
         self.v_des = speed
         self.metadata["v_des"] = speed
@@ -105,7 +108,7 @@ class ScheduledController:
     def reset(self) -> None:
         """Restart the prior (the phase, the stabiliser) and end any crossfade."""
         self.prior.reset()
-        self._previous, self._blend_left = None, 0
+        self._previous, self._blend_left, self._steps = None, 0, 0
 
     @torch.no_grad()
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
@@ -114,6 +117,7 @@ class ScheduledController:
         x = torch.as_tensor(O.policy_input(observation, self.prior.observation(), None),
                             dtype=torch.float32)
         out = self.active.actor(x).numpy()
+        self._steps += 1
         if self._blend_left > 0:
             w = self._blend_left / (self.blend_steps + 1)
             out = w * self._previous.actor(x).numpy() + (1.0 - w) * out
