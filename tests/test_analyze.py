@@ -89,46 +89,35 @@ def test_corrupt_bag_is_an_error_naming_the_file(tmp_path, capsys):
     assert "notabag.mcap" in capsys.readouterr().err
 
 
-def test_study_runs_through_the_graph_and_writes_its_table(tmp_path):
-    from stoch2_analysis.study import StudyConfig, run_study
+def test_study_runs_several_seeds_per_model_in_parallel_graphs_and_rebuilds(tmp_path):
+    """Two policies of one model in two graphs at once, the 60 s falls of an endurance
+    file beside the study's, the bags kept, and the same table again from the bags alone."""
+    import re
 
-    long_runs = tmp_path / "endurance.json"  # 60 s runs of the same controller, one fell
+    from stoch2_analysis.study import StudyConfig, rebuild, run_study
+
+    long_runs = tmp_path / "endurance.json"  # 60 s runs of one of the policies, one fell
     long_runs.write_text(json.dumps([{"controller": "scripted", "v_des": 1.0, "seconds": 60.0,
                                       "seconds_run": t, "fell": t < 60} for t in (60.0, 12.0)]))
     config = StudyConfig(speeds=(1.0,), trials=1, seconds=1.0, models=("active",),
-                         overrides={"active": "scripted"}, tiles=False,
-                         endurance=str(long_runs))
+                         policies={"active": ("scripted", "spine_rhythm")}, tiles=False,
+                         workers=2, endurance=str(long_runs))
     results = run_study(config, tmp_path)
-    assert results["active"][1.0]["controller"] == "scripted"
-    assert (tmp_path / "active" / "v1" / "trial0" / "bag" / "metadata.yaml").is_file()
+    entry = results["active"][1.0]
+    assert [t["policy"] for t in entry["trials"]] == ["scripted", "spine_rhythm"]
+    assert entry["controller"] == "scripted, spine_rhythm"
+    for label in ("scripted", "spine_rhythm"):
+        assert (tmp_path / "active" / "v1" / label / "trial0" / "bag" / "metadata.yaml").is_file()
     table = (tmp_path / "table.md").read_text()
     assert "falls in 1 s | falls in 60 s |" in table
-    assert "| active | 1 | scripted | 0/1 | 1/2 |" in table
+    assert re.search(r"\| active \| 1 \| scripted, spine_rhythm \| [0-2]/2 \| 1/2 \|", table)
     assert (tmp_path / "against_speed.png").is_file()
-    from stoch2_analysis.study import rebuild
-
     again = rebuild(config, tmp_path)  # the same numbers from the kept bags alone
-    assert again["active"][1.0]["trials"][0]["cot"] == results["active"][1.0]["trials"][0]["cot"]
+    assert sorted((t["policy"], t["cot"]) for t in again["active"][1.0]["trials"]) == sorted(
+        (t["policy"], t["cot"]) for t in entry["trials"])
     assert (tmp_path / "table.md").read_text() == table
     with pytest.raises(ValueError, match="no study bags"):
         rebuild(config, tmp_path / "empty")
-
-
-def test_study_runs_several_seeds_per_model_in_parallel_graphs_and_rebuilds(tmp_path):
-    from stoch2_analysis.study import StudyConfig, rebuild, run_study
-
-    config = StudyConfig(speeds=(1.0,), trials=1, seconds=1.0, models=("active",),
-                         policies={"active": ("spine_rhythm", "spine")}, tiles=False,
-                         workers=2)
-    results = run_study(config, tmp_path)
-    entry = results["active"][1.0]
-    assert [t["policy"] for t in entry["trials"]] == ["spine_rhythm", "spine"]
-    assert entry["controller"] == "spine_rhythm, spine"
-    for label in ("spine_rhythm", "spine"):
-        assert (tmp_path / "active" / "v1" / label / "trial0" / "bag" / "metadata.yaml").is_file()
-    again = rebuild(config, tmp_path)["active"][1.0]
-    assert sorted((t["policy"], t["cot"]) for t in again["trials"]) == sorted(
-        (t["policy"], t["cot"]) for t in entry["trials"])
 
 
 def test_a_study_file_names_what_is_wrong(tmp_path):

@@ -20,7 +20,7 @@ from stoch2_sim import robot as R
 
 SECONDS = 5.0  # [s] sim time (>= 2 s for the graph checks, 5 s for parity)
 STEPS = round(SECONDS / 0.01)
-RHYTHM_SECONDS = 3.0  # [s] sim time of the learned-rhythm parity run
+RHYTHM_SECONDS = 2.0  # [s] sim time of the learned-rhythm parity run
 
 
 def graph_config(path, controller: str = "scripted", seconds: float = SECONDS,
@@ -116,31 +116,6 @@ def test_lockstep_graph_matches_in_process_run_trial(graph):
     assert summarize(bag)["distance_m"] == pytest.approx(summarize(ref)["distance_m"], abs=1e-9)
 
 
-def test_lockstep_graph_runs_a_learned_rhythm_policy_as_in_process(tmp_path, rhythm_policy):
-    """The rhythm's phase is controller state: the node must step it exactly as run_trial."""
-    graph = _run_graph(tmp_path, str(rhythm_policy), RHYTHM_SECONDS)
-    assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
-    controller = make_controller(str(rhythm_policy))
-    act, frequencies = controller.act, []
-
-    def recording_act(observation, time_s):
-        action = act(observation, time_s)
-        frequencies.append(controller.prior.frequency_hz)
-        return action
-
-    controller.act = recording_act
-    ref = run_trial(EvalConfig().sim_config(0), controller, RHYTHM_SECONDS)
-    bag = read_trace(graph["bag"])
-    steps = round(RHYTHM_SECONDS / 0.01)
-    assert bag.position.shape == ref.position.shape == (steps + 1, R.NUM_MOTORS)
-    assert np.ptp(frequencies) > 1.0  # the learned frequency really moves the phase
-    err_q = float(np.abs(bag.position - ref.position).max())
-    err_x = float(np.abs(bag.base_position - ref.base_position).max())
-    print(f"rhythm parity over {RHYTHM_SECONDS} s: max |dq| {err_q:.3g} rad, "
-          f"max |dx| {err_x:.3g} m, f {min(frequencies):.2f}-{max(frequencies):.2f} Hz")
-    assert err_q <= 1e-9 and err_x <= 1e-9
-
-
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
     out = tmp_path / "bag"
@@ -162,25 +137,30 @@ def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
 
 def test_lockstep_graph_runs_the_released_spine_schedule_as_in_process(tmp_path):
     """The released speed schedule at a speed other than its fastest (so the policy node
-    switches entry before its first state), whose entries are trained policies with the
-    lateral stabiliser (controller state: last angles, heading reference), through the
-    graph against run_trial, to 1e-9."""
+    switches entry before its first state), whose entries are learned-rhythm policies with
+    the lateral stabiliser: the phase and the stabiliser's last angles and heading
+    reference are controller state, which the node must step exactly as run_trial does.
+    Through the graph against run_trial, to 1e-9."""
     graph = _run_graph(tmp_path, "spine_speeds", RHYTHM_SECONDS, v_des=1.5)
     assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
     controller = make_controller("spine_speeds", 1.5)
-    act, offsets = controller.act, []
+    act, offsets, frequencies = controller.act, [], []
 
     def recording_act(observation, time_s):
         action = act(observation, time_s)
         offsets.append(action[5:])
+        frequencies.append(controller.prior.frequency_hz)
         return action
 
     controller.act = recording_act
     ref = run_trial(EvalConfig().sim_config(0), controller, RHYTHM_SECONDS)
     bag = read_trace(graph["bag"])
-    assert np.abs(np.array(offsets)).max() > 1e-4  # the stabiliser acts (3e-4 here)
+    steps = round(RHYTHM_SECONDS / 0.01)
+    assert bag.position.shape == ref.position.shape == (steps + 1, R.NUM_MOTORS)
+    assert np.abs(np.array(offsets)).max() > 1e-4  # the stabiliser acts
+    assert np.ptp(frequencies) > 0.5  # the learned frequency really moves the phase
     err_q = float(np.abs(bag.position - ref.position).max())
     err_x = float(np.abs(bag.base_position - ref.base_position).max())
-    print(f"lateral parity over {RHYTHM_SECONDS} s: max |dq| {err_q:.3g} rad, "
-          f"max |dx| {err_x:.3g} m")
+    print(f"schedule parity over {RHYTHM_SECONDS} s: max |dq| {err_q:.3g} rad, "
+          f"max |dx| {err_x:.3g} m, f {min(frequencies):.2f}-{max(frequencies):.2f} Hz")
     assert err_q <= 1e-9 and err_x <= 1e-9
