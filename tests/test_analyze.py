@@ -188,3 +188,11 @@ def test_study_comparison_against_the_claims_by_hand():
     assert ours["top_speed_spine_mps"] == pytest.approx(1.5)  # 2.5's trial fell
     assert ours["top_speed_rigid_mps"] == pytest.approx(1.8)  # 1.5 had a fall
     assert "| cot_ratio_rigid_to_spine | 2 | 2.50 |" in comparison_rows(ours)
+
+
+def test_a_baseline_controller_overrides_both_models_policies():
+    from stoch2_analysis.study import StudyConfig, controllers_for
+
+    config = StudyConfig(overrides={"active": "scripted", "rigid": "scripted"})
+    assert controllers_for("active", 1.0, config) == ["scripted"]
+    assert controllers_for("rigid", 2.0, config) == ["scripted"]
