@@ -204,3 +204,17 @@ def test_a_command_before_the_first_step_is_not_a_switch(two):
     that must start the entry at once, as run_trial's reset does."""
     schedule = make_controller(str(two), 1.5)
     assert schedule.active is schedule.policies[1.5] and schedule._blend_left == 0
+
+
+def test_the_controllers_module_loads_no_torch_until_a_policy_or_schedule_is_made():
+    import subprocess
+    import sys
+    code = ("import sys, stoch2_policy.controllers as c; from stoch2_policy import schedule; "
+            "assert schedule.SUFFIX == c.SCHEDULE_SUFFIX; c.make_controller('scripted')")
+    probe = subprocess.run([sys.executable, "-c", code + "; print('torch' in sys.modules)"],
+                           capture_output=True, text=True, check=True)
+    assert probe.stdout.strip() == "True"  # schedule.py itself needs torch
+    code = "import sys, stoch2_policy.controllers as c; c.make_controller('scripted')"
+    probe = subprocess.run([sys.executable, "-c", code + "; print('torch' in sys.modules)"],
+                           capture_output=True, text=True, check=True)
+    assert probe.stdout.strip() == "False"

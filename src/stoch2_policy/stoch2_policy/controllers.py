@@ -14,7 +14,6 @@ import numpy as np
 
 from stoch2_policy.action import JointTargets, joint_targets
 from stoch2_policy.gait import BoundGait
-from stoch2_policy.schedule import is_schedule, read_schedule
 
 RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt",
                      "spine_cmd": "spine_cmd.pt", "rigid_cmd": "rigid_cmd.pt",
@@ -69,6 +68,7 @@ def command(controller: Controller, observation: np.ndarray, time_s: float,
     return joint_targets(controller.act(observation, time_s), spine_mode)
 
 
+SCHEDULE_SUFFIX = ".schedule.json"  # schedule.SUFFIX, without importing torch here
 RELEASED_SCHEDULES = {"spine_speeds": "spine_speeds.schedule.json",
                       "rigid_speeds": "rigid_speeds.schedule.json"}
 """Speed schedules in stoch2_policy/policies/ (schedule.py): each model's fixed-speed
@@ -95,7 +95,9 @@ def make_controller(name: str, v_des: float | None = None) -> Controller:
     its trained range); None keeps the speed its file records."""
     if name == "scripted":
         controller: Controller = ScriptedBound()
-    elif is_schedule(policy_path(name)):
+    elif str(policy_path(name)).endswith(SCHEDULE_SUFFIX):
+        from stoch2_policy.schedule import read_schedule  # torch only when needed
+
         controller = read_schedule(policy_path(name))
     else:
         from stoch2_policy.policy_file import load_policy  # torch only when needed
