@@ -24,14 +24,7 @@ from pathlib import Path
 
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, policy_path
 from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
-from stoch2_policy.schedule import (
-    BLEND_S,
-    SCHEDULE_FORMAT,
-    SUFFIX,
-    ScheduleError,
-    read_schedule,
-    write_schedule,
-)
+from stoch2_policy.schedule import BLEND_S, SUFFIX, read_entries, read_schedule, write_schedule
 
 MAX_BYTES = 1 << 20
 
@@ -63,14 +56,7 @@ def _checked_entries(schedule: Path, speed: float,
     _, meta = read_policy(source)
     if float(meta.get("v_des", float("nan"))) != speed:
         raise ValueError(f"{source} was trained at v_des {meta.get('v_des')!r}, not {speed:g}")
-    entries: dict[float, str] = {}
-    blend = BLEND_S
-    if schedule.exists():
-        doc = json.loads(schedule.read_text())
-        if doc.get("format") != SCHEDULE_FORMAT:
-            raise ScheduleError(f"{schedule}: format {doc.get('format')!r}")
-        entries = {float(k): v for k, v in doc["policies"].items()}
-        blend = doc.get("blend_s", BLEND_S)
+    entries, blend = read_entries(schedule) if schedule.exists() else ({}, BLEND_S)
     trial = schedule.with_name(f".{schedule.name}.check{SUFFIX}")
     try:
         read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}, blend))

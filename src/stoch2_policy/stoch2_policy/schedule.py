@@ -9,8 +9,7 @@ settings, so the schedule holds one prior (the rhythm's phase, the lateral stabi
 under all of their actors: a switch does not restart the bound, and over `blend_s` after
 it the raw output fades linearly from the old actor's to the new one's. A command given
 before the first step (the policy node's start-up v_des) is not a switch: that entry
-runs from the start, in the graph as in-process. A schedule file is
-JSON:
+runs from the start, in the graph as in-process. A schedule file is JSON:
 
     {"format": "stoch2-schedule/1", "blend_s": 0.5,
      "policies": {"0.5": "spine_lateral_v0.5.pt", "1.0": "spine_lateral_v1.0.pt"}}
@@ -30,12 +29,12 @@ import numpy as np
 import torch
 
 from stoch2_policy import observation as O
+from stoch2_policy.controllers import SCHEDULE_SUFFIX as SUFFIX  # noqa: F401  (re-exported)
 from stoch2_policy.prior import Prior
 from stoch2_sim.config import SimConfig
 
 SCHEDULE_FORMAT = "stoch2-schedule/1"
 BLEND_S = 0.5  # [s] default crossfade after a switch
-SUFFIX = ".schedule.json"
 SHARED = ("spine", "prior", "residual_scale", "gait", "generator", "lateral", "obs_names",
           "action_names")
 """Metadata every policy of a schedule must share (the robot, the prior, the layouts)."""
@@ -43,11 +42,6 @@ SHARED = ("spine", "prior", "residual_scale", "gait", "generator", "lateral", "o
 
 class ScheduleError(ValueError):
     """A schedule file that cannot be used; the message names the file and the field."""
-
-
-def is_schedule(path: str | Path) -> bool:
-    """Whether `path` names a schedule file (by its suffix)."""
-    return str(path).endswith(SUFFIX)
 
 
 def _speed(key: str, path: Path) -> float:
@@ -125,10 +119,9 @@ class ScheduledController:
         return self.prior.action(out, time_s, observation)
 
 
-def read_schedule(path: Path) -> ScheduledController:
-    """A schedule file as a controller; ScheduleError naming what is wrong."""
-    from stoch2_policy.policy_file import PolicyFileError, load_policy
-
+def read_entries(path: Path) -> tuple[dict[float, str], float]:
+    """A schedule file's entries (speed -> file as written) and blend_s, checked for form
+    only (no policy is loaded); ScheduleError naming what is wrong."""
     path = Path(path)
     try:
         doc = json.loads(path.read_text())
@@ -137,19 +130,34 @@ def read_schedule(path: Path) -> ScheduledController:
     if not isinstance(doc, dict) or doc.get("format") != SCHEDULE_FORMAT:
         got = doc.get("format") if isinstance(doc, dict) else doc
         raise ScheduleError(f"{path}: format {got!r}, this stack reads {SCHEDULE_FORMAT!r}")
-    entries = doc.get("policies")
-    if not isinstance(entries, dict) or not entries:
+    raw = doc.get("policies")
+    if not isinstance(raw, dict) or not raw:
         raise ScheduleError(f"{path}: policies must map speeds to policy files")
-    policies, first = {}, None
-    for key, file in entries.items():
+    entries: dict[float, str] = {}
+    for key, file in raw.items():
         speed = _speed(key, path)
-        if speed in policies:
+        if speed in entries:
             raise ScheduleError(f"{path}: speed {speed:g} m/s is listed twice")
-        target = path.parent / str(file)
+        entries[speed] = str(file)
+    blend = doc.get("blend_s", BLEND_S)
+    if not (isinstance(blend, (int, float)) and not isinstance(blend, bool)
+            and 0.0 <= blend < math.inf):
+        raise ScheduleError(f"{path}: blend_s is {blend!r}, needs a number of seconds >= 0")
+    return entries, float(blend)
+
+
+def read_schedule(path: Path) -> ScheduledController:
+    """A schedule file as a controller; ScheduleError naming what is wrong."""
+    from stoch2_policy.policy_file import PolicyFileError, load_policy
+
+    path = Path(path)
+    entries, blend = read_entries(path)
+    policies, first = {}, None
+    for speed, file in entries.items():
         try:
-            policy = load_policy(target)
+            policy = load_policy(path.parent / file)
         except (PolicyFileError, OSError) as exc:
-            raise ScheduleError(f"{path}: policy for {key} m/s: {exc}") from exc
+            raise ScheduleError(f"{path}: policy for {speed!r} m/s: {exc}") from exc
         meta = policy.metadata
         if policy.takes_command:
             raise ScheduleError(f"{path}: {file} is speed-conditioned; a schedule holds "
@@ -157,7 +165,7 @@ def read_schedule(path: Path) -> ScheduledController:
         trained = float(meta.get("v_des", math.nan))
         if not math.isclose(trained, speed, abs_tol=1e-9):
             raise ScheduleError(f"{path}: {file} was trained at v_des {trained:g} m/s, "
-                                f"listed under {key}")
+                                f"listed under {speed!r}")
         if first is None:
             first = (file, meta)
         else:
@@ -170,11 +178,7 @@ def read_schedule(path: Path) -> ScheduledController:
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
                                     f" against {_torque_limit(first[1])!r}")
         policies[speed] = policy
-    blend = doc.get("blend_s", BLEND_S)
-    if not (isinstance(blend, (int, float)) and not isinstance(blend, bool)
-            and 0.0 <= blend < math.inf):
-        raise ScheduleError(f"{path}: blend_s is {blend!r}, needs a number of seconds >= 0")
-    return ScheduledController(policies, str(path), float(blend))
+    return ScheduledController(policies, str(path), blend)
 
 
 def write_schedule(path: Path, files: dict[float, str], blend_s: float = BLEND_S) -> Path:
