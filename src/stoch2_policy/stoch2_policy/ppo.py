@@ -9,6 +9,12 @@ import torch
 from torch import nn
 
 
+MAX_LAG_WEIGHT = 2.0
+"""Cap of the per-sample weight pi_start / pi_behaviour of an update on a rollout that ran
+one update behind (a bound on its variance; with one update of lag the weights stay near 1:
+the curve's lag_weight_capped column gives the share that met the cap)."""
+
+
 @dataclass(frozen=True)
 class PPOConfig:
     """PPO hyper-parameters."""
@@ -129,9 +135,15 @@ class PPO:
     def update(self, batch: dict[str, np.ndarray], critic_only: bool = False) -> dict[str, float]:
         """PPO epochs over a flattened rollout; returns named losses.
 
-        batch: obs, actions, advantages, returns, and optionally the log-probabilities
-        the actions were sampled with (default: those of the current policy, which is the
-        one that sampled them when the rollout ran on its broadcast weights).
+        batch: obs, actions, advantages, returns, and optionally
+        - log_probs: those of the policy the update starts from (default: computed here);
+        - behaviour_log_probs: those of the policy that sampled the actions, when it is
+          not the one the update starts from (an overlapped rollout ran one update
+          behind). The loss is then decoupled PPO (Hilton et al. 2021, "Batch
+          size-invariance for policy optimization"): the clipped ratio is taken against
+          the policy the update starts from, and each sample is weighted by
+          pi_start / pi_behaviour (capped at MAX_LAG_WEIGHT). Without it the weight is 1
+          and the loss is PPO's.
 
         critic_only: fit the value function alone (warm-up of a new critic under a
         loaded actor); the actor and its noise stay as they are."""
@@ -139,6 +151,12 @@ class PPO:
         if "log_probs" not in batch:
             batch = {**batch, "log_probs": self.log_prob(batch["obs"], batch["actions"])}
         t = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
+        lag_weight = None
+        if "behaviour_log_probs" in batch:
+            lag_weight = torch.exp(torch.as_tensor(batch["log_probs"], dtype=torch.float64)
+                                   - torch.as_tensor(batch["behaviour_log_probs"],
+                                                     dtype=torch.float64))
+            lag_weight = lag_weight.clamp(max=MAX_LAG_WEIGHT).float()
         with torch.no_grad():
             obs_n = self.model.normalizer(t["obs"])
         adv = (t["advantages"] - t["advantages"].mean()) / (t["advantages"].std() + 1e-8)
@@ -151,8 +169,10 @@ class PPO:
                 logp = dist.log_prob(t["actions"][idx]).sum(-1)
                 ratio = torch.exp(logp - t["log_probs"][idx])
                 a = adv[idx]
-                policy_loss = -torch.min(ratio * a,
-                                         ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a).mean()
+                surrogate = torch.min(ratio * a, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a)
+                if lag_weight is not None:
+                    surrogate = lag_weight[idx] * surrogate
+                policy_loss = -surrogate.mean()
                 value_loss = (self.model.value(obs_n[idx]) - t["returns"][idx]).pow(2).mean()
                 entropy = dist.entropy().sum(-1).mean()
                 loss = cfg.value_coef * value_loss
@@ -169,4 +189,8 @@ class PPO:
                 count += 1
         with torch.no_grad():  # the next rollout sees the new statistics
             self.model.normalizer.update(t["obs"])
-        return {k: v / count for k, v in stats.items()}
+        out = {k: v / count for k, v in stats.items()}
+        if lag_weight is not None:
+            out["lag_weight_mean"] = float(lag_weight.mean())
+            out["lag_weight_capped"] = float((lag_weight >= MAX_LAG_WEIGHT).float().mean())
+        return out

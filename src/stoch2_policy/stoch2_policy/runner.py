@@ -1,10 +1,20 @@
 """The training loop: workers roll out, PPO updates, checks run, the run is logged and saved.
 
-An iteration is strictly on-policy and does not overlap anything: the workers roll out
-with the weights broadcast at its start, then the main process updates while they wait.
-Overlapping the update with the next rollout would make that rollout one update stale
-(off-policy); the update costs a small share of an iteration (train.update_fraction in
-`make bench`), so there is little to win.
+Two schedules of an iteration (TrainConfig.overlap):
+
+- overlap=False: strictly on-policy. The workers roll out with the weights broadcast at the
+  iteration's start; the main process then updates while they wait.
+- overlap=True: as soon as a rollout is collected, the next one starts on the same
+  weights, and the main process updates while the workers run it. Each rollout after the
+  first therefore ran on the weights of one update before the ones its update starts
+  from. The update corrects for that with the decoupled PPO loss (stoch2_policy.ppo,
+  PPO.update): the ratio is clipped against the update's starting policy and each sample
+  is weighted by pi_start / pi_behaviour, using the log-probabilities the workers
+  recorded as they sampled. With one update of lag these weights stay near 1.
+  docs/training.md compares the learning curves of the two schedules, 3 seeds each.
+
+A periodic check needs the workers: a rollout in flight is collected first (and used by
+the next iteration), so the check runs the weights of the update just made.
 """
 
 from __future__ import annotations
@@ -41,7 +51,10 @@ from stoch2_policy.workers import RolloutWorkers, actor_weights
 CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_return",
                 "episode_length", "speed_mps", "energy_j_per_step", "reward_velocity",
                 "reward_energy", *CHECK_FIELDS, "loss_policy", "loss_value", "approx_kl",
-                "rollout_s", "update_s", "check_s", "inference_us_per_step")
+                "rollout_s", "update_s", "check_s", "inference_us_per_step", "lag_weight_mean",
+                "lag_weight_capped")
+ADDED_SETTINGS = {"overlap": False, "env.w_pitch": 0.0}
+"""Settings added after runs were saved, with the value those runs trained with."""
 
 
 def load_checkpoint(path: Path, config: TrainConfig, ppo: PPO) -> dict:
@@ -50,11 +63,11 @@ def load_checkpoint(path: Path, config: TrainConfig, ppo: PPO) -> dict:
         ckpt = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:
         raise ValueError(f"checkpoint {path}: cannot be read ({exc.__class__.__name__})") from exc
-    saved, mine = json.loads(ckpt["config"]), config.comparable()
+    saved, mine = {**ADDED_SETTINGS, **_flat(json.loads(ckpt["config"]))}, config.comparable()
     for key, value in _flat(mine).items():
-        if _flat(saved).get(key) != value:
+        if saved.get(key) != value:
             raise ValueError(f"checkpoint {path} was trained with {key}="
-                             f"{_flat(saved).get(key)!r}, this run has {key}={value!r}")
+                             f"{saved.get(key)!r}, this run has {key}={value!r}")
     ppo.model.load_state_dict(ckpt["model"])
     ppo.optimizer.load_state_dict(ckpt["optimizer"])
     return {"env_steps": int(ckpt["env_steps"]), "update": int(ckpt["update"]),
@@ -120,9 +133,27 @@ class Runner:
         if resuming:
             self.progress = load_checkpoint(out / "checkpoint.pt", config, self.ppo)
         self._open_logs(new=not resuming)
-        local = config.envs == 1 if in_process is None else in_process
+        if in_process is None:  # an overlapped rollout needs a process of its own
+            in_process = config.envs == 1 and not config.overlap
+        if in_process and config.overlap:
+            raise ValueError("overlap=True needs worker processes (in_process=False)")
         self.workers = RolloutWorkers(config.env, config.envs,
-                                      config.seed + self.progress["update"], in_process=local)
+                                      config.seed + self.progress["update"], in_process=in_process)
+        self._collected: list[dict] | None = None  # a rollout a check collected early
+        self._sent_at_update = 0  # the update whose weights the rollout in flight runs
+
+    def _start_rollout(self) -> None:
+        self._sent_at_update = self.progress["update"]
+        self.workers.start_rollout(actor_weights(self.model), self.config.ppo.steps_per_env)
+
+    def _take_rollout(self) -> tuple[RolloutStorage, bool]:
+        """The next rollout (started now if none is in flight), and whether it ran on the
+        weights of an earlier update than the current one."""
+        if self._collected is None and not self.workers.in_flight:
+            self._start_rollout()
+        results, self._collected = self._collected or self.workers.collect(), None
+        return (RolloutStorage.from_workers(results),
+                self._sent_at_update != self.progress["update"])
 
     def _open_logs(self, new: bool) -> None:
         from torch.utils.tensorboard import SummaryWriter
@@ -139,10 +170,14 @@ class Runner:
         """One rollout on every worker and one PPO update; returns the curve row."""
         cfg, progress = self.config, self.progress
         t0 = time.perf_counter()
-        rollout = RolloutStorage.from_workers(
-            self.workers.rollout(actor_weights(self.model), cfg.ppo.steps_per_env))
+        rollout, lagged = self._take_rollout()
+        if cfg.overlap and progress["env_steps"] + rollout.steps < cfg.steps:
+            self._start_rollout()  # runs while this update does
         t1 = time.perf_counter()
         batch = rollout.batch(self.ppo.value, cfg.ppo.gamma, cfg.ppo.gae_lambda)
+        if lagged:
+            batch["log_probs"] = self.ppo.log_prob(batch["obs"], batch["actions"])
+            batch["behaviour_log_probs"] = rollout.behaviour_log_probs.reshape(-1)
         losses = self.ppo.update(batch, critic_only=progress["update"] < cfg.critic_warmup)
         t2 = time.perf_counter()
         progress["update"] += 1
@@ -158,11 +193,14 @@ class Runner:
                 "loss_policy": losses["loss/policy"], "loss_value": losses["loss/value"],
                 "approx_kl": losses["approx_kl"], "rollout_s": round(t1 - t0, 4),
                 "update_s": round(t2 - t1, 4),
-                "inference_us_per_step": round(1e6 * rollout.inference_s / rollout.steps, 2)}
+                "inference_us_per_step": round(1e6 * rollout.inference_s / rollout.steps, 2),
+                **{k: losses[k] for k in ("lag_weight_mean", "lag_weight_capped") if k in losses}}
 
     def check(self) -> dict:
         """The periodic deterministic check (curve fields; "reached": target met)."""
         env = self.config.env
+        if self.workers.in_flight:
+            self._collected = self.workers.collect()
         results = self.workers.check(actor_weights(self.model), CHECK_SECONDS,
                                      check_commands(env.v_des, env.speed_command))
         return summarize_check(results, env.v_des, env.speed_command)

@@ -9,7 +9,8 @@ import numpy as np
 from stoch2_policy.ppo import compute_gae
 from stoch2_policy.workers import INFO_KEYS
 
-_STEP_FIELDS = ("obs", "actions", "final_obs", "rewards", "terminated", "ended", *INFO_KEYS)
+_STEP_FIELDS = ("obs", "actions", "behaviour_log_probs", "final_obs", "rewards", "terminated",
+                "ended", *INFO_KEYS)
 
 
 @dataclass
@@ -18,6 +19,7 @@ class RolloutStorage:
 
     obs: np.ndarray
     actions: np.ndarray
+    behaviour_log_probs: np.ndarray  # log-prob of each action under the weights that sampled it
     final_obs: np.ndarray  # true final observation where an episode ended (else zeros)
     rewards: np.ndarray
     terminated: np.ndarray

@@ -30,6 +30,7 @@ class TrainConfig:
     eval_every: int = 10  # updates between periodic deterministic checks (0: none)
     init_from: str = ""  # released policy name or file to start the actor from
     critic_warmup: int = 0  # first updates fit only the critic (after init_from)
+    overlap: bool = False  # the next rollout runs during the update, one update behind
     ppo: PPOConfig = field(default_factory=PPOConfig)
 
     def comparable(self) -> dict:

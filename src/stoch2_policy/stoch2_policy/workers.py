@@ -3,8 +3,10 @@
 The main process sends the current weights with each request and gets back the rollout;
 it never computes an action between two env steps, so the simulators do not wait for it
 (and it does not wait for them). Sampling happens in the worker with the worker's own
-generator; log-probabilities and values are computed afterwards in one batch by the main
-process, with the same weights, so the update stays exactly on-policy.
+generator, which also returns the log-probability of each sampled action under the
+weights it sampled with (the behaviour policy: what an overlapped update needs, see
+stoch2_policy.runner). A request can be started and collected later (`start_rollout`,
+`collect`), so the main process can update while the workers roll out.
 
 Also runs the periodic deterministic checks, spread over the workers.
 """
@@ -51,6 +53,14 @@ class NumpyActor:
             x = np.maximum(w @ x + b, 0.0)
         w, b = self.layers[-1]
         return np.tanh(w @ x + b)
+
+
+def gaussian_log_prob(actions: np.ndarray, means: np.ndarray,
+                      log_std: np.ndarray) -> np.ndarray:
+    """Log-density of each row of `actions` under N(means, exp(log_std)^2), summed over the
+    action dimensions (float64; the same density torch.distributions.Normal gives)."""
+    z = (actions.astype(np.float64) - means) / np.exp(log_std.astype(np.float64))
+    return (-0.5 * z * z - log_std - 0.5 * np.log(2.0 * np.pi)).sum(-1)
 
 
 def actor_weights(model) -> dict[str, np.ndarray]:
@@ -105,6 +115,7 @@ class RolloutRunner:
         obs_dim, act_dim = self.obs.shape[0], actor.std.shape[0]
         out = {"obs": np.zeros((steps, obs_dim), np.float32),
                "actions": np.zeros((steps, act_dim), np.float32),
+               "means": np.zeros((steps, act_dim), np.float32),
                "final_obs": np.zeros((steps, obs_dim), np.float32),
                **{k: np.zeros(steps, np.float32)
                   for k in ("rewards", "terminated", "ended", *INFO_KEYS)}}
@@ -112,11 +123,15 @@ class RolloutRunner:
         start = time.perf_counter()
         for t in range(steps):
             t0 = time.perf_counter()
-            action = actor(self.obs) + actor.std * self.rng.standard_normal(act_dim)
+            mean = actor(self.obs)
+            action = mean + actor.std * self.rng.standard_normal(act_dim)
             inference_s += time.perf_counter() - t0
+            out["means"][t] = mean
             self._record_step(out, t, action.astype(np.float32))
         out.update(last_obs=self.obs.copy(), inference_s=inference_s,
-                   wall_s=time.perf_counter() - start)
+                   wall_s=time.perf_counter() - start,
+                   behaviour_log_probs=gaussian_log_prob(out["actions"], out.pop("means"),
+                                                         weights["log_std"]))
         out["done_returns"], out["done_lengths"] = self.tally.take()
         return out
 
@@ -192,6 +207,7 @@ class RolloutWorkers:
 
     def __init__(self, env_config: EnvConfig, count: int, seed: int, in_process: bool = False):
         self.count = count
+        self._pending: list[dict] | None = None  # None: no rollout in flight
         self._local = RolloutRunner(env_config, seed) if in_process else None
         self._conns, self._procs = [], []
         if in_process:
@@ -216,6 +232,8 @@ class RolloutWorkers:
 
     def _call_all(self, requests: list[tuple[str, tuple]]) -> list:
         """Send request j to worker j % count (in waves); results in request order."""
+        if self._pending is not None:
+            raise RuntimeError("a rollout is in flight: collect it before other requests")
         if self._local is not None:
             return [getattr(self._local, name)(*args) for name, args in requests]
         results = []
@@ -228,8 +246,32 @@ class RolloutWorkers:
 
     def rollout(self, weights: dict[str, np.ndarray], steps: int) -> list[dict]:
         """One rollout of `steps` per worker, all at once."""
-        n = 1 if self._local is not None else self.count
-        return self._call_all([("rollout", (weights, steps))] * n)
+        self.start_rollout(weights, steps)
+        return self.collect()
+
+    def start_rollout(self, weights: dict[str, np.ndarray], steps: int) -> None:
+        """Send one rollout request to every worker and return at once (in-process: run
+        it now); `collect` gets the results. One request may be in flight at a time."""
+        if self._pending is not None:
+            raise RuntimeError("a rollout is already in flight: collect it first")
+        if self._local is not None:
+            self._pending = [self._local.rollout(weights, steps)]
+            return
+        for conn in self._conns:
+            conn.send(("rollout", (weights, steps)))
+        self._pending = []
+
+    @property
+    def in_flight(self) -> bool:
+        """Whether a started rollout has not been collected yet."""
+        return self._pending is not None
+
+    def collect(self) -> list[dict]:
+        """The results of the rollout `start_rollout` began (waits for the workers)."""
+        if self._pending is None:
+            raise RuntimeError("no rollout in flight")
+        pending, self._pending = self._pending, None
+        return pending or [self._receive(conn) for conn in self._conns]
 
     def check(self, weights: dict[str, np.ndarray], seconds: float, commands: list[float],
               seeds: tuple[int, ...] = (CHECK_SEED,)) -> list[dict]:
@@ -238,7 +280,13 @@ class RolloutWorkers:
                                for v in commands for s in seeds])
 
     def close(self) -> None:
-        """Stop the workers (idempotent)."""
+        """Stop the workers (idempotent); a rollout in flight is dropped."""
+        if self._pending is not None and self._local is None:
+            try:
+                self.collect()
+            except (OSError, EOFError, WorkerError):
+                pass
+        self._pending = None
         if self._local is not None:
             self._local.close()
             self._local = None
