@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -78,16 +79,21 @@ def bench_sim(seconds: float = 10.0) -> dict:
     }
 
 
-def train_rate(workers: int, updates: int = 6, eval_every: int = 0) -> dict:
+def train_rate(workers: int, updates: int = 6, eval_every: int = 0,
+               overlap: bool | None = None) -> dict:
     """Training throughput of stoch2_policy.runner with `workers` rollout workers: env steps
     per second of whole iterations (rollout + update) after one warm-up iteration, the
-    update's share of that time, and the actor's inference time per step in the workers."""
+    update's share of that time, and the actor's inference time per step in the workers.
+
+    overlap: the iteration's schedule (TrainConfig.overlap); None: the trainer's default."""
     import tempfile
 
     from stoch2_policy.runner import Runner
     from stoch2_policy.train_config import TrainConfig
 
     config = TrainConfig(envs=workers, eval_every=eval_every)
+    if overlap is not None:
+        config = replace(config, overlap=overlap)
     with tempfile.TemporaryDirectory(prefix="stoch2-bench-train-") as folder:
         runner = Runner(config, Path(folder))
         try:
@@ -103,15 +109,25 @@ def train_rate(workers: int, updates: int = 6, eval_every: int = 0) -> dict:
             "inference_us_per_step": float(np.mean([r["inference_us_per_step"] for r in rows]))}
 
 
-def bench_train(updates: int = 6) -> dict:
-    """Training throughput with one worker and with one worker per core."""
+def bench_train(updates: int = 10) -> dict:
+    """Training throughput with one worker and with one worker per core, in the trainer's
+    default schedule (train.*) and in the other one (train.other_*, the baseline of the same
+    run: overlapped update against the strictly on-policy one)."""
     import os
 
+    from stoch2_policy.train_config import TrainConfig
+
     cores = os.cpu_count() or 1
+    default = TrainConfig().overlap
     single = train_rate(1, updates)
     parallel = train_rate(cores, updates)
+    other_single = train_rate(1, updates, overlap=not default)
+    other_parallel = train_rate(cores, updates, overlap=not default)
     return {
         "train.workers": cores,
+        "train.overlap": default,
+        "train.other_single_env_steps_per_s": round(other_single["env_steps_per_s"], 1),
+        "train.other_env_steps_per_s": round(other_parallel["env_steps_per_s"], 1),
         "train.single_env_steps_per_s": round(single["env_steps_per_s"], 1),
         "train.env_steps_per_s": round(parallel["env_steps_per_s"], 1),
         "train.scaling_efficiency": round(parallel["env_steps_per_s"]
@@ -297,6 +313,11 @@ def derived(results: dict) -> dict:
             results["train.env_steps_per_s"] / (results["train.workers"] * sim), 3)
         out["train.single_fraction_of_sim"] = round(results["train.single_env_steps_per_s"]
                                                     / sim, 3)
+        if "train.other_env_steps_per_s" in results:
+            out["train.other_fraction_of_sim"] = round(
+                results["train.other_env_steps_per_s"] / (results["train.workers"] * sim), 3)
+            out["train.other_single_fraction_of_sim"] = round(
+                results["train.other_single_env_steps_per_s"] / sim, 3)
     if {"graph.pingpong_per_s", "sim.control_steps_per_s"} <= results.keys():
         bound = 1.0 / (1.0 / results["graph.pingpong_per_s"]
                        + 1.0 / results["sim.control_steps_per_s"])

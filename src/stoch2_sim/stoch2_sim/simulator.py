@@ -38,6 +38,21 @@ def _c_stdout_to_stderr():
         os.close(saved)
 
 
+class _CachedClient:
+    """A BulletClient whose bound functions are looked up once: BulletClient.__getattr__
+    builds a new functools.partial on every call (1-2 us, some 20 times a control step);
+    here the first lookup of a name stores it on the instance."""
+
+    def __init__(self, client):
+        self._client = client
+
+    def __getattr__(self, name):
+        value = getattr(self._client, name)
+        if name != "disconnect":  # nothing may use a cached call after it
+            setattr(self, name, value)
+        return value
+
+
 class Simulator:
     """PyBullet Stoch 2 with closed five-bar legs and a PD motor loop at physics rate."""
 
@@ -48,7 +63,7 @@ class Simulator:
             mode = pybullet.GUI if config.gui else pybullet.DIRECT
             with _c_stdout_to_stderr():
                 client = bullet_client.BulletClient(connection_mode=mode)
-        self.p = client
+        self.p = _CachedClient(client)
         self.clamp_count = 0
         self._rng = np.random.default_rng(config.seed)
         self._load()
