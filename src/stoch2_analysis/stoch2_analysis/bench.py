@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -55,17 +56,23 @@ def _raw_physics_rate(config: SimConfig, targets: list[np.ndarray]) -> float:
     return len(targets) * config.substeps / physics_s
 
 
+def control_rate(config: SimConfig, targets: list[np.ndarray]) -> float:
+    """Control steps per second of Simulator.step through `targets` (one fresh simulator)."""
+    sim = Simulator(config)
+    t0 = time.perf_counter()
+    for target in targets:
+        sim.step(target)
+    rate = len(targets) / (time.perf_counter() - t0)
+    sim.close()
+    return rate
+
+
 def bench_sim(seconds: float = 10.0) -> dict:
     """Raw physics rate, control-step rate, realtime factor and closure error."""
     config = SimConfig()
     targets = _bound_targets(seconds, config)
     raw = _raw_physics_rate(config, targets)
-    sim = Simulator(config)
-    t0 = time.perf_counter()
-    for target in targets:
-        sim.step(target)
-    control = len(targets) / (time.perf_counter() - t0)
-    sim.close()
+    control = control_rate(config, targets)
     return {
         "sim.raw_physics_steps_per_s": round(raw, 1),
         "sim.control_steps_per_s": round(control, 1),
@@ -109,47 +116,76 @@ def train_rate(workers: int, updates: int = 6, eval_every: int = 0,
             "inference_us_per_step": float(np.mean([r["inference_us_per_step"] for r in rows]))}
 
 
-def bench_train(updates: int = 10) -> dict:
+def bench_train(updates: int = 10, rounds: int = 3) -> dict:
     """Training throughput with one worker and with one worker per core, in the trainer's
-    default schedule (train.*) and in the other one (train.other_*, the baseline of the same
-    run: overlapped update against the strictly on-policy one)."""
-    import os
+    default schedule (train.*) and in the other one (train.other_*: overlapped update
+    against the strictly on-policy one), each against the simulator's own rate.
 
+    This machine's speed drifts by 10 % within a minute, so the simulator's rate is measured
+    again right before each round of the four training figures, and each fraction of the
+    simulator is the median over `rounds` of the round's own ratio (train.sim_control_steps_
+    per_s: the median of those simulator rates). Rates are medians over the rounds."""
     from stoch2_policy.train_config import TrainConfig
 
     cores = os.cpu_count() or 1
     default = TrainConfig().overlap
-    single = train_rate(1, updates)
-    parallel = train_rate(cores, updates)
-    other_single = train_rate(1, updates, overlap=not default)
-    other_parallel = train_rate(cores, updates, overlap=not default)
+    config = SimConfig()
+    targets = _bound_targets(10.0, config)
+    cases = {"single": (1, None), "parallel": (cores, None),
+             "other_single": (1, not default), "other_parallel": (cores, not default)}
+    runs: dict[str, list[dict]] = {k: [] for k in cases}
+    sims = []
+    for _ in range(rounds):
+        sims.append(control_rate(config, targets))
+        for name, (workers, overlap) in cases.items():
+            runs[name].append(train_rate(workers, updates, overlap=overlap))
+
+    def median(name: str, key: str) -> float:
+        return float(np.median([r[key] for r in runs[name]]))
+
+    def fraction(name: str) -> float:
+        workers = cases[name][0]
+        return round(float(np.median([r["env_steps_per_s"] / (workers * sim)
+                                      for r, sim in zip(runs[name], sims, strict=True)])), 3)
+
+    single, parallel = median("single", "env_steps_per_s"), median("parallel", "env_steps_per_s")
     return {
         "train.workers": cores,
         "train.overlap": default,
-        "train.other_single_env_steps_per_s": round(other_single["env_steps_per_s"], 1),
-        "train.other_env_steps_per_s": round(other_parallel["env_steps_per_s"], 1),
-        "train.single_env_steps_per_s": round(single["env_steps_per_s"], 1),
-        "train.env_steps_per_s": round(parallel["env_steps_per_s"], 1),
-        "train.scaling_efficiency": round(parallel["env_steps_per_s"]
-                                          / (cores * single["env_steps_per_s"]), 3),
-        "train.update_fraction": round(parallel["update_fraction"], 4),
-        "train.single_update_fraction": round(single["update_fraction"], 4),
-        "train.inference_us_per_step": round(parallel["inference_us_per_step"], 2),
+        "train.rounds": rounds,
+        "train.sim_control_steps_per_s": round(float(np.median(sims)), 1),
+        "train.single_env_steps_per_s": round(single, 1),
+        "train.env_steps_per_s": round(parallel, 1),
+        "train.single_fraction_of_sim": fraction("single"),
+        "train.fraction_of_sim": fraction("parallel"),
+        "train.scaling_efficiency": round(parallel / (cores * single), 3),
+        "train.update_fraction": round(median("parallel", "update_fraction"), 4),
+        "train.single_update_fraction": round(median("single", "update_fraction"), 4),
+        "train.inference_us_per_step": round(median("parallel", "inference_us_per_step"), 2),
+        "train.other_single_env_steps_per_s": round(median("other_single", "env_steps_per_s"), 1),
+        "train.other_env_steps_per_s": round(median("other_parallel", "env_steps_per_s"), 1),
+        "train.other_single_fraction_of_sim": fraction("other_single"),
+        "train.other_fraction_of_sim": fraction("other_parallel"),
+        "train.other_update_fraction": round(median("other_parallel", "update_fraction"), 4),
     }
 
 
-def bench_sb3(updates: int = 20) -> dict:
+def bench_sb3(updates: int = 20, rounds: int = 2) -> dict:
     """This trainer against Stable-Baselines3 PPO on Stoch2Bound-v0, side by side: the same
     env settings, worker processes, rollout length, batch, epochs, networks and steps.
-    Neither runs periodic checks. Needs stable-baselines3 (`make bench-sb3` installs it)."""
-    import os
-
+    Neither runs periodic checks. The two alternate for `rounds` rounds (this machine's
+    speed drifts) and the speed-up is the median of each round's ratio. Needs
+    stable-baselines3 (`make bench-sb3` installs it)."""
     workers = os.cpu_count() or 1
-    ours = train_rate(workers, updates)["env_steps_per_s"]
-    sb3 = _sb3_rate(workers, updates)
+    ours, sb3 = [], []
+    for _ in range(rounds):
+        ours.append(train_rate(workers, updates)["env_steps_per_s"])
+        sb3.append(_sb3_rate(workers, updates))
     return {"sb3.workers": workers, "sb3.env_steps": updates * 512 * workers,
-            "sb3.ours_env_steps_per_s": round(ours, 1),
-            "sb3.sb3_env_steps_per_s": round(sb3, 1), "sb3.speedup": round(ours / sb3, 2)}
+            "sb3.rounds": rounds,
+            "sb3.ours_env_steps_per_s": round(float(np.median(ours)), 1),
+            "sb3.sb3_env_steps_per_s": round(float(np.median(sb3)), 1),
+            "sb3.speedup": round(float(np.median(np.array(ours) / np.array(sb3))), 2)}
 
 
 def _sb3_rate(workers: int, updates: int) -> float:
@@ -307,17 +343,6 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
 def derived(results: dict) -> dict:
     """Ratios between sections of the same run."""
     out = {}
-    if {"train.env_steps_per_s", "sim.control_steps_per_s"} <= results.keys():
-        sim = results["sim.control_steps_per_s"]
-        out["train.fraction_of_sim"] = round(
-            results["train.env_steps_per_s"] / (results["train.workers"] * sim), 3)
-        out["train.single_fraction_of_sim"] = round(results["train.single_env_steps_per_s"]
-                                                    / sim, 3)
-        if "train.other_env_steps_per_s" in results:
-            out["train.other_fraction_of_sim"] = round(
-                results["train.other_env_steps_per_s"] / (results["train.workers"] * sim), 3)
-            out["train.other_single_fraction_of_sim"] = round(
-                results["train.other_single_env_steps_per_s"] / sim, 3)
     if {"graph.pingpong_per_s", "sim.control_steps_per_s"} <= results.keys():
         bound = 1.0 / (1.0 / results["graph.pingpong_per_s"]
                        + 1.0 / results["sim.control_steps_per_s"])

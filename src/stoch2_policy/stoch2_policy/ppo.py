@@ -8,7 +8,6 @@ import numpy as np
 import torch
 from torch import nn
 
-
 MAX_LAG_WEIGHT = 2.0
 """Cap of the per-sample weight pi_start / pi_behaviour of an update on a rollout that ran
 one update behind (a bound on its variance; with one update of lag the weights stay near 1:

@@ -13,6 +13,7 @@ Also runs the periodic deterministic checks, spread over the workers.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import signal
 import time
@@ -282,10 +283,8 @@ class RolloutWorkers:
     def close(self) -> None:
         """Stop the workers (idempotent); a rollout in flight is dropped."""
         if self._pending is not None and self._local is None:
-            try:
+            with contextlib.suppress(OSError, EOFError, WorkerError):
                 self.collect()
-            except (OSError, EOFError, WorkerError):
-                pass
         self._pending = None
         if self._local is not None:
             self._local.close()
