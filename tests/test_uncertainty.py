@@ -39,7 +39,7 @@ def test_claims_by_hand():
     assert got["cot_ratio_rigid_to_spine"] == pytest.approx(2.0)  # 2.0 / 1.0
     assert got["stride_gain_at_1.5_percent"] == pytest.approx(100.0)  # 0.6 / 0.3 - 1
     assert got["peak_torque_change_percent"] == pytest.approx(-30.0)  # 3.5 / 5.0 - 1
-    assert got["top_speed_gain_mps"] == pytest.approx(0.5)  # 2.0 - 1.5
+    assert np.isnan(got["top_speed_gain_mps"])  # one target speed: no top speed
     assert got["rms_torque_change_percent"] == pytest.approx(-30.0)  # 1.75 / 2.5 - 1
 
 
@@ -65,7 +65,7 @@ def test_resampling_draws_whole_policies():
         drawn = resample(results, rng)["active"][1.5]
         # two policies drawn with replacement: a twice (4 trials), b twice (2) or one each (3)
         assert len(drawn) in (2, 3, 4)
-        assert {t["policy"] for t in drawn} <= {"a", "b"}
+        assert {t["policy"].split("#")[0] for t in drawn} <= {"a", "b"}
 
 
 def test_study_compare_only_writes_intervals_from_results(tmp_path):
@@ -81,3 +81,30 @@ def test_study_compare_only_writes_intervals_from_results(tmp_path):
     assert claims["cot_ratio_rigid_to_spine"]["verdict"] == "agrees"
     assert "| rigid CoT / spine CoT | 2  |" in (tmp_path / "claims.md").read_text()
     assert main(["--compare-only", "--out", str(tmp_path / "none")]) == 2
+
+
+def test_top_speed_is_each_seeds_own_then_the_mean():
+    from stoch2_analysis.uncertainty import top_speed, top_speed_pooled
+
+    by_speed = {2.0: [_trial(1.0, speed=2.1, policy="a"), _trial(1.0, speed=1.9, policy="b")],
+                2.5: [_trial(1.0, speed=2.3, policy="a", fell=True),
+                      _trial(1.0, speed=2.4, policy="b"), _trial(1.0, speed=2.4, policy="b")]}
+    # a: clean only at 2.0 (2.1 m/s); b: clean at both, fastest 2.4 m/s
+    assert top_speed(by_speed) == pytest.approx((2.1 + 2.4) / 2)
+    # pooled, a's fall at 2.5 removes that speed for both: the mean at 2.0
+    assert top_speed_pooled(by_speed) == pytest.approx(2.0)
+    assert np.isnan(top_speed({2.0: [_trial(1.0, policy="a", fell=True)]}))
+    rigid = {2.0: [_trial(1.0, speed=1.8)], 2.5: [_trial(1.0, speed=2.2, fell=True)]}
+    gain = claims_of({"active": by_speed, "rigid": rigid})["top_speed_gain_mps"]
+    assert gain == pytest.approx((2.1 + 2.4) / 2 - 1.8)
+
+
+def test_a_policy_drawn_twice_counts_twice():
+    results = {"active": {2.0: {"trials": [_trial(1.0, speed=2.0, policy="a"),
+                                           _trial(1.0, speed=1.0, policy="b")]}}}
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        sample = resample(results, rng)["active"][2.0]
+        names = [t["policy"] for t in sample]
+        assert len(names) == 2 and len(set(names)) == 2  # "a#0", "a#1" when a is drawn twice
+        assert all(t["policy"].split("#")[0] in ("a", "b") for t in sample)

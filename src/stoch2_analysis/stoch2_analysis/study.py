@@ -34,7 +34,7 @@ from stoch2_analysis.render import render_gif
 from stoch2_analysis.report import _plt, plot_cycle_profiles
 from stoch2_analysis.summary import METRIC_LABELS, summarize
 from stoch2_analysis.trace import Trace, read_trace
-from stoch2_analysis.uncertainty import intervals
+from stoch2_analysis.uncertainty import intervals, top_speed, top_speed_pooled
 from stoch2_policy.controllers import policy_path
 from stoch2_sim import robot as R
 
@@ -281,9 +281,9 @@ def compare(results: dict) -> dict:
         stride = ratio("stride_length_m")[speeds.index(1.5)]
         ours["stride_gain_at_1.5_percent"] = 100.0 * (1.0 / stride - 1.0)
     for model, name in MODELS.items():
-        clean = [_mean_of(results, model, v, "mean_speed_mps") for v in results[model]
-                 if not any(r["fell"] for r in results[model][v]["trials"])]
-        ours[f"top_speed_{name}_mps"] = float(max(clean)) if clean else float("nan")
+        by_speed = {v: e["trials"] for v, e in results[model].items()}
+        ours[f"top_speed_{name}_mps"] = top_speed(by_speed)
+        ours[f"top_speed_pooled_{name}_mps"] = top_speed_pooled(by_speed)
     ours["intervals"] = intervals(results, limit_nm=R.TORQUE_LIMIT_NM)
     return ours
 

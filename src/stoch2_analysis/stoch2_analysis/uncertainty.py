@@ -35,7 +35,8 @@ CLAIMS = (
     Claim("cot_ratio_rigid_to_spine", 2.0, 1.0, "", "rigid CoT / spine CoT"),
     Claim("stride_gain_at_1.5_percent", 200.0, 0.0, "%", "stride length with spine at 1.5 m/s"),
     Claim("peak_torque_change_percent", -30.0, 0.0, "%", "peak leg torque with spine"),
-    Claim("top_speed_gain_mps", 0.3, 0.0, "m/s", "top speed, spine minus rigid (2.1 vs 1.8)"),
+    Claim("top_speed_gain_mps", 0.3, 0.0, "m/s",
+          "top speed, spine minus rigid (2.1 vs 1.8; per training seed, then the mean)"),
     Claim("rms_torque_change_percent", -30.0, 0.0, "%",
           "RMS leg torque with spine (stands in for the peak, which the 7 N m limit clips)"),
 )
@@ -57,7 +58,10 @@ def mean_standing(trials: list[dict], key: str) -> float:
 
 
 def resample(results: dict, rng: np.random.Generator) -> dict:
-    """One bootstrap replicate of {model: {speed: [trials]}}: policies, then trials."""
+    """One bootstrap replicate of {model: {speed: [trials]}}: policies, then trials.
+
+    The k-th draw's trials are copies whose `policy` is "<policy>#<k>", so a policy drawn
+    twice counts as two (what the per-policy top speed needs)."""
     out: dict = {}
     for model, by_speed in results.items():
         policies = sorted({p for entry in by_speed.values() for p in _groups(entry)})
@@ -65,10 +69,11 @@ def resample(results: dict, rng: np.random.Generator) -> dict:
         out[model] = {}
         for speed, entry in by_speed.items():
             groups, trials = _groups(entry), []
-            for policy in drawn:
+            for k, policy in enumerate(drawn):
                 pool = groups.get(policy, [])
                 if pool:
-                    trials += [pool[i] for i in rng.integers(0, len(pool), len(pool))]
+                    trials += [{**pool[i], "policy": f"{policy}#{k}"}
+                               for i in rng.integers(0, len(pool), len(pool))]
             out[model][speed] = trials
     return out
 
@@ -94,7 +99,8 @@ def claims_of(sample: dict, limit_nm: float | None = None) -> dict[str, float]:
     out["stride_gain_at_1.5_percent"] = np.nan if key is None else 100.0 * (
         mean_standing(sample[SPINE][key], "stride_length_m")
         / mean_standing(sample[RIGID][key], "stride_length_m") - 1.0)
-    out["top_speed_gain_mps"] = top_speed(sample.get(SPINE, {})) - top_speed(sample.get(RIGID, {}))
+    out["top_speed_gain_mps"] = (top_speed(sample[SPINE]) - top_speed(sample[RIGID])
+                                 if len(speeds) > 1 else np.nan)  # one speed: no top speed
     rms = both("rms_leg_torque_nm")
     out["rms_torque_change_percent"] = float(np.nanmean(
         [100.0 * (s / r - 1.0) for s, r in rms])) if rms else np.nan
@@ -102,7 +108,26 @@ def claims_of(sample: dict, limit_nm: float | None = None) -> dict[str, float]:
 
 
 def top_speed(by_speed: dict) -> float:
-    """Fastest mean speed over the target speeds at which no trial fell."""
+    """Top speed of a model: the mean over its policies (training seeds) of each policy's
+    own top speed, the study's protocol applied per policy: its fastest mean speed over the
+    target speeds at which none of its trials fell. Policies with no such speed are left
+    out; nan if none has one. (Pooled over the seeds, top_speed_pooled, one fall of any
+    seed removes a speed, so the figure would vanish as seeds are added.)"""
+    per_policy: dict[str, list[float]] = {}
+    for trials in by_speed.values():
+        groups: dict[str, list[dict]] = {}
+        for t in trials:
+            groups.setdefault(str(t.get("policy", "")), []).append(t)
+        for policy, runs in groups.items():
+            clean = per_policy.setdefault(policy, [])
+            if not any(t.get("fell") for t in runs):
+                clean.append(mean_standing(runs, "mean_speed_mps"))
+    tops = [max(v) for v in per_policy.values() if v]
+    return float(np.mean(tops)) if tops else np.nan
+
+
+def top_speed_pooled(by_speed: dict) -> float:
+    """Fastest mean speed over the target speeds at which no trial of any policy fell."""
     clean = [mean_standing(trials, "mean_speed_mps") for trials in by_speed.values()
              if trials and not any(t.get("fell") for t in trials)]
     return float(max(clean)) if clean else np.nan
