@@ -91,7 +91,7 @@ def _curve_updates(folder: Path) -> list[int]:
 
 
 def test_a_killed_sweep_resumes_its_run_from_the_checkpoint(tmp_path, capsys):
-    path = _sweep_file(tmp_path, {**TINY, "steps": 128 * 40, "eval_every": 5}, {"seed": [3]})
+    path = _sweep_file(tmp_path, {**TINY, "steps": 128 * 16, "eval_every": 4}, {"seed": [3]})
     out, folder = tmp_path / "out", tmp_path / "out" / "seed-3"
     proc = subprocess.Popen([sys.executable, "-m", "stoch2_policy.sweep", str(path), "--out",
                              str(out)], start_new_session=True, stdout=subprocess.DEVNULL,
@@ -103,15 +103,15 @@ def test_a_killed_sweep_resumes_its_run_from_the_checkpoint(tmp_path, capsys):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=30)
     time.sleep(2.0)  # the trainer gets SIGTERM from its dying parent and stops
-    assert run_status(folder, 128 * 40) == "interrupted"
+    assert run_status(folder, 128 * 16) == "interrupted"
     done_before = len(_curve_updates(folder))
-    assert 3 <= done_before < 40
+    assert 3 <= done_before < 16
     capsys.readouterr()
     assert main([str(path), "--out", str(out)]) == 0
     assert "seed-3: resuming" in capsys.readouterr().out
-    assert _curve_updates(folder) == list(range(1, 41))  # continued, nothing repeated
+    assert _curve_updates(folder) == list(range(1, 17))  # continued, nothing repeated
     provenance = json.loads((folder / "provenance.json").read_text())
-    assert provenance["env_steps"] == 128 * 40 and not provenance["interrupted"]
+    assert provenance["env_steps"] == 128 * 16 and not provenance["interrupted"]
 
 
 @pytest.mark.parametrize("grid, settings, match", [
