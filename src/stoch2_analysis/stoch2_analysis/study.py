@@ -280,12 +280,10 @@ def compare(results: dict) -> dict:
     if 1.5 in speeds:
         stride = ratio("stride_length_m")[speeds.index(1.5)]
         ours["stride_gain_at_1.5_percent"] = 100.0 * (1.0 / stride - 1.0)
-    for model, name in MODELS.items():  # a top speed needs more than one target speed
+    for model, name in MODELS.items():
         by_speed = {v: e["trials"] for v, e in results[model].items()}
-        several = len(by_speed) > 1
-        ours[f"top_speed_{name}_mps"] = top_speed(by_speed) if several else float("nan")
-        ours[f"top_speed_pooled_{name}_mps"] = (top_speed_pooled(by_speed) if several
-                                                else float("nan"))
+        ours[f"top_speed_{name}_mps"] = top_speed(by_speed)
+        ours[f"top_speed_pooled_{name}_mps"] = top_speed_pooled(by_speed)
     ours["intervals"] = intervals(results, limit_nm=R.TORQUE_LIMIT_NM)
     return ours
 

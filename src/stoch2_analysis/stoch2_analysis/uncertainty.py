@@ -99,8 +99,7 @@ def claims_of(sample: dict, limit_nm: float | None = None) -> dict[str, float]:
     out["stride_gain_at_1.5_percent"] = np.nan if key is None else 100.0 * (
         mean_standing(sample[SPINE][key], "stride_length_m")
         / mean_standing(sample[RIGID][key], "stride_length_m") - 1.0)
-    out["top_speed_gain_mps"] = (top_speed(sample[SPINE]) - top_speed(sample[RIGID])
-                                 if len(speeds) > 1 else np.nan)  # one speed: no top speed
+    out["top_speed_gain_mps"] = top_speed(sample[SPINE]) - top_speed(sample[RIGID])
     rms = both("rms_leg_torque_nm")
     out["rms_torque_change_percent"] = float(np.nanmean(
         [100.0 * (s / r - 1.0) for s, r in rms])) if rms else np.nan
@@ -111,14 +110,14 @@ def top_speed(by_speed: dict) -> float:
     """Top speed of a model: the mean over its policies (training seeds) of each policy's
     own top speed, the study's protocol applied per policy: its fastest mean speed over the
     target speeds at which none of its trials fell. Policies with no such speed are left
-    out; nan if none has one. (Pooled over the seeds, top_speed_pooled, one fall of any
-    seed removes a speed, so the figure would vanish as seeds are added.)"""
+    out; nan if none has one, and from a single target speed (no top speed to find).
+    (Pooled over the seeds, top_speed_pooled, one fall of any seed removes a speed, so
+    the figure would vanish as seeds are added.)"""
+    if len(by_speed) < 2:
+        return np.nan
     per_policy: dict[str, list[float]] = {}
     for trials in by_speed.values():
-        groups: dict[str, list[dict]] = {}
-        for t in trials:
-            groups.setdefault(str(t.get("policy", "")), []).append(t)
-        for policy, runs in groups.items():
+        for policy, runs in _groups({"trials": trials}).items():
             clean = per_policy.setdefault(policy, [])
             if not any(t.get("fell") for t in runs):
                 clean.append(mean_standing(runs, "mean_speed_mps"))
@@ -127,7 +126,10 @@ def top_speed(by_speed: dict) -> float:
 
 
 def top_speed_pooled(by_speed: dict) -> float:
-    """Fastest mean speed over the target speeds at which no trial of any policy fell."""
+    """Fastest mean speed over the target speeds at which no trial of any policy fell
+    (nan from a single target speed)."""
+    if len(by_speed) < 2:
+        return np.nan
     clean = [mean_standing(trials, "mean_speed_mps") for trials in by_speed.values()
              if trials and not any(t.get("fell") for t in trials)]
     return float(max(clean)) if clean else np.nan

@@ -175,8 +175,7 @@ class Runner:
             self._start_rollout()  # runs while this update does
         t1 = time.perf_counter()
         batch = rollout.batch(self.ppo.value, cfg.ppo.gamma, cfg.ppo.gae_lambda)
-        if lagged:
-            batch["log_probs"] = self.ppo.log_prob(batch["obs"], batch["actions"])
+        if lagged:  # PPO.update weighs it against the policy it starts from
             batch["behaviour_log_probs"] = rollout.behaviour_log_probs.reshape(-1)
         losses = self.ppo.update(batch, critic_only=progress["update"] < cfg.critic_warmup)
         t2 = time.perf_counter()
