@@ -5,6 +5,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 from gymnasium.utils.env_checker import check_env
 
 import stoch2_policy  # noqa: F401  (registers Stoch2Bound-v0)
@@ -67,6 +68,51 @@ def test_env_passes_gymnasium_checker_and_is_registered():
     assert set(info) >= {"reward/velocity", "reward/energy", "speed_mps"}
     assert reward == pytest.approx(info["reward/velocity"] + info["reward/energy"])
     made.close()
+
+
+def _steps_to_termination(env, limit=300):
+    env.reset(seed=0)
+    for k in range(limit):
+        _, _, term, _, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+        if term:
+            return k + 1, info
+    return limit, info
+
+
+def test_termination_margin_ends_episodes_before_a_fall_but_checks_count_real_falls():
+    from stoch2_policy.workers import RolloutRunner
+    from stoch2_sim import robot as R
+
+    default = EnvConfig()
+    assert default.margin_rad is None  # the defaults are the robot's own fall criterion
+    assert math.radians(default.terminate_pitch_deg) == pytest.approx(R.FALL_PITCH_RAD)
+    assert math.radians(default.terminate_roll_deg) == pytest.approx(R.FALL_ROLL_RAD)
+    steps, info = _steps_to_termination(Stoch2BoundEnv())
+    assert steps == 300 and not info["fell"]  # the scripted bound stands for 3 s
+    tight = EnvConfig(terminate_pitch_deg=1.0)  # the bound pitches more than 1 deg
+    steps, info = _steps_to_termination(Stoch2BoundEnv(terminate_pitch_deg=1.0))
+    assert steps < 300 and info["fell"] is False  # ended by the margin, not by a fall
+    runner = RolloutRunner(tight, seed=0)
+    result = runner.check(_zero_actor(tight), 2.0, 2.0)
+    assert result["fell"] is False and result["steps"] == 200  # checks use the robot's
+    runner.close()
+
+
+def test_termination_margin_outside_the_fall_criterion_names_the_setting():
+    for name, value in (("terminate_pitch_deg", 40.0), ("terminate_roll_deg", 0.0),
+                        ("terminate_pitch_deg", float("nan"))):
+        with pytest.raises(ValueError, match=name):
+            EnvConfig(**{name: value})
+
+
+def _zero_actor(config):
+    from stoch2_policy.ppo import ActorCritic
+    from stoch2_policy.workers import actor_weights
+
+    model = ActorCritic(config.obs_dim, config.action_dim)
+    with torch.no_grad():
+        model.actor[-2].weight.zero_()
+    return actor_weights(model)
 
 
 def test_bad_prior_name_is_a_clear_error():

@@ -6,6 +6,13 @@ w_vel * N(v_des, sigma^2) * sigma * sqrt(2 pi), with dE = sum |tau * omega| dt o
 w_pitch > 0 (not the study's; 0 by default) a pitch term - w_pitch * pitch^2 [rad] is
 added: the 60 s falls of the lateral policies are pitch-overs (docs/learning.md).
 
+Training episodes end when the robot falls (robot.is_fallen: |pitch| > 35 deg, |roll| >
+30 deg or the body low), or, with `terminate_pitch_deg` / `terminate_roll_deg` set below
+those, when the body tips past the tighter angle: a margin that ends an episode long
+before a fall, so that the rare pitch-overs of long runs become frequent terminations in
+training. `info["fell"]` is always the robot's own criterion (the periodic checks and
+every evaluation count falls by it).
+
 With `speed_command=True` the env trains one policy for a range of speeds: the target
 v_des is drawn uniformly from [v_des_min, v_des_max] at each reset and again every
 `command_hold_steps`, and is appended to the observation (35-D). `reset(options=
@@ -19,7 +26,8 @@ phase (sin phi, cos phi) after the 34 and before the command.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import math
+from dataclasses import asdict, dataclass, replace
 
 import gymnasium as gym
 import numpy as np
@@ -64,10 +72,33 @@ class EnvConfig:
     lateral_kd_roll: float = 0.0  # [m s/rad]
     lateral_kp_yaw: float = 0.0  # [1/rad]
     lateral_kd_yaw: float = 0.0  # [s/rad]
+    terminate_pitch_deg: float = 35.0  # [deg] training episodes end past this |pitch|
+    #                                    (default: the robot's fall criterion, FALL_PITCH_RAD)
+    terminate_roll_deg: float = 30.0  # [deg] and past this |roll| (FALL_ROLL_RAD)
 
     def __post_init__(self):
         if self.prior not in PRIORS:
             raise ValueError(f"prior must be one of {list(PRIORS)}, got {self.prior!r}")
+        for name, fall_rad in (("terminate_pitch_deg", R.FALL_PITCH_RAD),
+                               ("terminate_roll_deg", R.FALL_ROLL_RAD)):
+            value, fall_deg = getattr(self, name), round(math.degrees(fall_rad), 9)
+            number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not (number and 0.0 < value <= fall_deg):
+                raise ValueError(f"{name} must be in (0, {fall_deg:g}] (the robot falls "
+                                 f"past {fall_deg:g} deg), got {value!r}")
+
+    @property
+    def margin_rad(self) -> tuple[float, float] | None:
+        """(pitch, roll) limits [rad] tighter than the fall criterion, or None."""
+        pitch, roll = math.radians(self.terminate_pitch_deg), math.radians(self.terminate_roll_deg)
+        if pitch >= R.FALL_PITCH_RAD - 1e-12 and roll >= R.FALL_ROLL_RAD - 1e-12:
+            return None
+        return pitch, roll
+
+    def robot_criterion(self) -> EnvConfig:
+        """This config with episodes ending at the robot's fall criterion only."""
+        return replace(self, terminate_pitch_deg=EnvConfig.terminate_pitch_deg,
+                       terminate_roll_deg=EnvConfig.terminate_roll_deg)
 
     @property
     def obs_names(self) -> tuple[str, ...]:
@@ -130,6 +161,7 @@ class Stoch2BoundEnv(gym.Env):
 
     def __init__(self, **kwargs):
         self.config = EnvConfig(**kwargs)
+        self._margin = self.config.margin_rad
         self._prior = self.config.make_prior(self._sim_config(0).control_dt_s)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.config.obs_dim,),
                                                 np.float32)
@@ -185,11 +217,15 @@ class Stoch2BoundEnv(gym.Env):
         x = float(state.base_position[0])
         speed = (x - self._x) / sim.config.control_dt_s
         self._x = x
-        pitch = rpy_of(state.imu_orientation)[1] if self.config.w_pitch > 0.0 else 0.0
+        roll, pitch = 0.0, 0.0
+        if self.config.w_pitch > 0.0 or self._margin:
+            roll, pitch, _ = rpy_of(state.imu_orientation)
         terms = reward_terms(speed, state.energy_j, self.config, self.v_des, pitch)
-        terminated = R.is_fallen(state.imu_orientation, state.base_position[2])
+        fell = R.is_fallen(state.imu_orientation, state.base_position[2])
+        terminated = fell or bool(self._margin and (abs(pitch) > self._margin[0]
+                                                    or abs(roll) > self._margin[1]))
         truncated = self._steps >= self.config.episode_steps
-        info = {"speed_mps": speed, "energy_j": state.energy_j, "v_des": self.v_des,
+        info = {"speed_mps": speed, "energy_j": state.energy_j, "v_des": self.v_des, "fell": fell,
                 **{f"reward/{k}": v for k, v in terms.items()}}
         if self._prior.phase_inputs:
             info["frequency_hz"] = self._prior.frequency_hz

@@ -53,7 +53,8 @@ CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_ret
                 "reward_energy", *CHECK_FIELDS, "loss_policy", "loss_value", "approx_kl",
                 "rollout_s", "update_s", "check_s", "inference_us_per_step", "lag_weight_mean",
                 "lag_weight_capped")
-ADDED_SETTINGS = {"overlap": False, "env.w_pitch": 0.0}
+ADDED_SETTINGS = {"overlap": False, "env.w_pitch": 0.0, "env.terminate_pitch_deg": 35.0,
+                  "env.terminate_roll_deg": 30.0}
 """Settings added after runs were saved, with the value those runs trained with."""
 
 

@@ -157,7 +157,8 @@ class RolloutRunner:
         if self._check_env is None or self._check_env.config.episode_steps != steps:
             if self._check_env is not None:
                 self._check_env.close()
-            self._check_env = Stoch2BoundEnv(**{**asdict(self.env_config), "episode_steps": steps})
+            config = self.env_config.robot_criterion()  # a check's falls are the robot's
+            self._check_env = Stoch2BoundEnv(**{**asdict(config), "episode_steps": steps})
         env, actor = self._check_env, NumpyActor(weights)
         obs, _ = env.reset(seed=seed, options={"v_des": v_des})
         speeds, term, trunc = [], False, False
