@@ -177,3 +177,16 @@ def test_points_vary_settings_together_and_name_their_folders(tmp_path):
         path.write_text(yaml.safe_dump({"settings": TINY, **bad}))
         with pytest.raises(SettingError, match=match):
             load_sweep(path)
+
+
+def test_ctrl_c_says_how_to_resume_instead_of_a_traceback(tmp_path, capsys, monkeypatch):
+    import stoch2_policy.sweep as S
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(S, "_sweep", interrupted)
+    path = _sweep_file(tmp_path, {**TINY, "steps": 256}, {"seed": [1]})
+    assert main([str(path), "--out", str(tmp_path / "out")]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted: the same command resumes" in err and str(tmp_path / "out") in err

@@ -273,6 +273,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cpus", type=int, default=os.cpu_count() or 1,
                     help="CPUs of the local Ray (default: all of this machine's)")
     a = ap.parse_args(argv)
+    out = a.out or Path("runs/sweeps") / a.file.stem
     try:
         runs, file_out = load_sweep(a.file)
         out = (a.out or file_out or Path("runs/sweeps") / a.file.stem).resolve()
@@ -280,6 +281,10 @@ def main(argv: list[str] | None = None) -> int:
     except SettingError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # the runs keep their checkpoints (each checkpoints per update)
+        print(f"\ninterrupted: the same command resumes (finished runs are skipped, the "
+              f"others resume from their checkpoints in {out})", file=sys.stderr)
+        return 130
 
 
 def _sweep(runs: list[Run], out: Path, address: str | None, cpus: int) -> int:
