@@ -75,6 +75,8 @@ class EnvConfig:
     terminate_pitch_deg: float = 35.0  # [deg] training episodes end past this |pitch|
     #                                    (default: the robot's fall criterion, FALL_PITCH_RAD)
     terminate_roll_deg: float = 30.0  # [deg] and past this |roll| (FALL_ROLL_RAD)
+    observe_rates: bool = False  # the policy also takes the body's roll, pitch and yaw rates
+    #                              (not the study's; observation.RATE_NAMES)
 
     def __post_init__(self):
         if self.prior not in PRIORS:
@@ -103,11 +105,12 @@ class EnvConfig:
     @property
     def obs_names(self) -> tuple[str, ...]:
         """The observation's entries: 34 [+ phase for 'rhythm'] [+ command]."""
-        return O.input_layout(self.prior == "rhythm", self.speed_command)[0]
+        return O.input_layout(self.prior == "rhythm", self.speed_command, self.observe_rates)[0]
 
     @property
     def obs_dim(self) -> int:
-        """Observation size: 34, + 2 phase inputs for 'rhythm', + 1 for the speed command."""
+        """Observation size: 34, + 2 phase inputs for 'rhythm', + 3 body rates with
+        observe_rates, + 1 for the speed command."""
         return len(self.obs_names)
 
     @property
@@ -137,7 +140,8 @@ class EnvConfig:
         lateral = LateralConfig(kp_roll_m_per_rad=self.lateral_kp_roll,
                                 kd_roll_m_s_per_rad=self.lateral_kd_roll,
                                 kp_yaw=self.lateral_kp_yaw, kd_yaw_s=self.lateral_kd_yaw, **dt)
-        return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm, lateral)
+        return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm, lateral,
+                     self.observe_rates)
 
 
 def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
@@ -206,7 +210,7 @@ class Stoch2BoundEnv(gym.Env):
     def _observe(self, state) -> np.ndarray:
         command = self.v_des if self.config.speed_command else None
         self._obs34 = O.from_state(state)  # the lateral stabiliser reads its quaternion
-        return O.policy_input(self._obs34, self._prior.observation(), command)
+        return O.policy_input(self._obs34, self._prior.observation(self._obs34), command)
 
     def step(self, action):
         """One control step; returns (obs, reward, terminated, truncated, info)."""

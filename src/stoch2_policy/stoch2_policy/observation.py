@@ -7,7 +7,11 @@ body orientation quaternion (x, y, z, w).
 A policy on the rhythm generator (env prior "rhythm") also takes the generator's phase
 as (sin phi, cos phi) after the 34, and a speed-conditioned policy (one policy for every
 target speed, instead of the study's one policy per speed) takes the commanded forward
-speed [m/s] last: `policy_input` assembles 34 [+ 2 phase] [+ 1 command], in that order.
+speed [m/s] last: `policy_input` assembles 34 [+ 2 phase] [+ 3 rates] [+ 1 command], in
+that order. The rates (a prior with `rates`, not the study's inputs) are the body's roll,
+pitch and yaw rates [rad/s] / RATE_SCALE, taken by the prior from the quaternions of two
+successive control steps: the study's observation has no gyro, and a policy without
+memory cannot tell a body pitching over from one at the same angle coming back.
 """
 
 from __future__ import annotations
@@ -26,16 +30,25 @@ OBS_NAMES = tuple(
 OBS_SCALES = tuple([1.0] * R.NUM_MOTORS + [VELOCITY_SCALE] * R.NUM_MOTORS
                    + [TORQUE_SCALE] * R.NUM_MOTORS + [1.0] * 4)
 """Physical units per observation unit, entry by entry with OBS_NAMES."""
+RATE_SCALE = 10.0  # [rad/s] per unit of the body-rate inputs
+RATE_NAMES = ("rate.roll", "rate.pitch", "rate.yaw")
+"""Inputs a prior with `rates` adds after the phase: Euler-angle rates of the body."""
 PHASE_NAMES = ("phase.sin", "phase.cos")
 """Inputs a policy on the rhythm generator takes after the 34-D observation."""
 COMMAND_NAMES = ("cmd.v_des",)
 """Inputs a speed-conditioned policy takes last."""
 
 
-def input_layout(phase: bool, command: bool) -> tuple[tuple[str, ...], tuple[float, ...]]:
-    """Names and scales of a policy's inputs: 34 [+ phase] [+ command], in that order."""
-    extra = (PHASE_NAMES if phase else ()) + (COMMAND_NAMES if command else ())
-    return OBS_NAMES + extra, OBS_SCALES + (1.0,) * len(extra)
+def input_layout(phase: bool, command: bool,
+                 rates: bool = False) -> tuple[tuple[str, ...], tuple[float, ...]]:
+    """Names and scales of a policy's inputs: 34 [+ phase] [+ rates] [+ command]."""
+    names = OBS_NAMES + (PHASE_NAMES if phase else ())
+    scales = OBS_SCALES + (1.0,) * (len(PHASE_NAMES) if phase else 0)
+    if rates:
+        names, scales = names + RATE_NAMES, scales + (RATE_SCALE,) * len(RATE_NAMES)
+    if command:
+        names, scales = names + COMMAND_NAMES, scales + (1.0,)
+    return names, scales
 
 
 def assemble(position, velocity, effort, orientation_xyzw) -> np.ndarray:
@@ -69,6 +82,7 @@ def with_command(obs: np.ndarray, v_des: float) -> np.ndarray:
 
 
 def policy_input(obs: np.ndarray, phase: np.ndarray, v_des: float | None) -> np.ndarray:
-    """34-D observation + the phase inputs (may be empty) + the command (None: no command)."""
+    """34-D observation + the prior's inputs (phase, rates; may be empty) + the command
+    (None: no command)."""
     full = np.concatenate([obs, phase]).astype(np.float32)
     return full if v_des is None else with_command(full, v_des)

@@ -54,7 +54,7 @@ class DeployedActor(nn.Module):
 
 def layout(prior: Prior, command: bool) -> dict:
     """The observation and action layout of a policy on `prior` (JSON-able)."""
-    names, scales = O.input_layout(prior.phase_inputs, command)
+    names, scales = O.input_layout(prior.phase_inputs, command, prior.rate_inputs)
     low, high = prior.output_range()
     return {"obs_dim": len(names), "obs_names": list(names), "obs_scales": list(scales),
             "commands": list(O.COMMAND_NAMES) if command else [],
@@ -186,7 +186,7 @@ class PolicyController:
         self.v_des = float(metadata.get("v_des", 0.0))
 
     def reset(self) -> None:
-        """Restart the prior's rhythm (the only state)."""
+        """Restart the prior's state (the rhythm's phase, the stabiliser, the rates)."""
         self.prior.reset()
 
     def set_command(self, v_des: float) -> None:
@@ -205,7 +205,7 @@ class PolicyController:
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
         """Deterministic physical action for the 34-D observation at sim time `time_s`."""
         command = self.v_des if self.takes_command else None
-        x = O.policy_input(observation, self.prior.observation(), command)
+        x = O.policy_input(observation, self.prior.observation(observation), command)
         out = self.actor(torch.as_tensor(x, dtype=torch.float32)).numpy()
         return self.prior.action(out, time_s, observation)
 
@@ -221,20 +221,34 @@ def gait_metadata(gait: BoundGait | None) -> dict | None:
     return asdict(gait) if gait is not None else None
 
 
-def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float] | None) -> dict:
+def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float] | None,
+               obs_names: tuple[str, ...] | None = None) -> dict:
     """Load a released policy's actor and normaliser into `model` (its critic stays new).
 
-    When `model` takes the speed command and the file does not, the command enters
-    through new zero weights (so the loaded behaviour is unchanged at first) and its
-    normaliser statistics start at those of a uniform draw over `command_range`.
-    Returns the file's metadata."""
+    When `model` takes inputs the file does not, after the file's own (the speed command,
+    the body rates: `obs_names`, the run's input names; without them, extra inputs are
+    taken to be the command), they enter through new zero weights, so the loaded
+    behaviour is unchanged at first. Their normaliser statistics start at those of a
+    uniform draw over `command_range` for the command, and at mean 0, variance 1 (the
+    scaled rates' own order) for the rates. Returns the file's metadata."""
     actor, meta = read_policy(path)
     old_dim, new_dim = meta["obs_dim"], model.normalizer.mean.shape[0]
     if model.log_std.shape[0] != meta["action_dim"]:
         raise PolicyFileError(f"policy file {path}: has {meta['action_dim']} outputs, this run "
                               f"{model.log_std.shape[0]}")
-    if new_dim < old_dim or (new_dim > old_dim and command_range is None):
+    old_names = list(meta["obs_names"])
+    names = list(obs_names) if obs_names is not None else (
+        old_names + list(O.COMMAND_NAMES) * (new_dim - old_dim))
+    extra = names[old_dim:]
+    if new_dim < old_dim or names[:old_dim] != old_names or len(names) != new_dim:
+        raise PolicyFileError(f"policy file {path}: takes {old_dim} inputs, this run {new_dim}"
+                              f" (a run may only add inputs after the file's own)")
+    if set(O.COMMAND_NAMES) & set(extra) and command_range is None:
         raise PolicyFileError(f"policy file {path}: takes {old_dim} inputs, this run {new_dim}")
+    unknown = [n for n in extra if n not in O.COMMAND_NAMES + O.RATE_NAMES]
+    if unknown:
+        raise PolicyFileError(f"policy file {path}: this run adds input {unknown[0]!r}, which "
+                              f"a warm start cannot fill")
     targets = model.actor.state_dict()  # views of model's parameters
     with torch.no_grad():
         for name, param in actor.actor.state_dict().items():
@@ -246,9 +260,12 @@ def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float
                 target[:, :old_dim] = param
         model.normalizer.mean[:old_dim] = actor.normalizer.mean
         model.normalizer.var[:old_dim] = actor.normalizer.var
-        if new_dim > old_dim:
-            lo, hi = command_range
-            model.normalizer.mean[old_dim:] = 0.5 * (lo + hi)
-            model.normalizer.var[old_dim:] = (hi - lo) ** 2 / 12.0
+        for k, name in enumerate(extra, start=old_dim):
+            if name in O.COMMAND_NAMES:
+                lo, hi = command_range
+                mean, var = 0.5 * (lo + hi), (hi - lo) ** 2 / 12.0
+            else:
+                mean, var = 0.0, 1.0
+            model.normalizer.mean[k], model.normalizer.var[k] = mean, var
         model.normalizer.count.copy_(actor.normalizer.count)
     return meta

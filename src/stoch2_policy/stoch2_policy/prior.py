@@ -12,6 +12,10 @@ a Prior and call it once per control step. Output layouts (k = output_dim):
 
 A prior may carry the lateral stabiliser (lateral.py): its physical action is then 7-D,
 the five and the left-right differentials the stabiliser takes from the observation.
+A prior with `rates` also gives the policy the body's roll, pitch and yaw rates,
+differences of the observation's Euler angles over one control period (controller state
+like the phase: the env, the in-process evaluation and policy_node see the same
+quaternions and so the same rates; 0 at the first step after a reset).
 """
 
 from __future__ import annotations
@@ -22,9 +26,12 @@ from dataclasses import asdict
 import numpy as np
 
 from stoch2_policy import action as A
+from stoch2_policy import observation as O
 from stoch2_policy.gait import BoundGait
-from stoch2_policy.lateral import LateralConfig, LateralStabilizer
+from stoch2_policy.lateral import QUAT, LateralConfig, LateralStabilizer
 from stoch2_policy.rhythm import RhythmConfig, RhythmGenerator
+from stoch2_sim.config import SimConfig
+from stoch2_sim.geometry import rpy_of
 
 PRIORS = ("scripted", "none", "rhythm")
 RHYTHM_NAMES = ("rhythm.frequency_hz", "rhythm.stride_scale")
@@ -38,7 +45,8 @@ class Prior:
     """Policy output -> physical 5-D action for one prior; holds the rhythm's phase."""
 
     def __init__(self, kind: str, residual_scale: float = 0.5, gait: BoundGait | None = None,
-                 rhythm: RhythmConfig | None = None, lateral: LateralConfig | None = None):
+                 rhythm: RhythmConfig | None = None, lateral: LateralConfig | None = None,
+                 rates: bool = False):
         if kind not in PRIORS:
             raise ValueError(f"prior must be one of {list(PRIORS)}, got {kind!r}")
         self.kind = kind
@@ -49,6 +57,12 @@ class Prior:
         """The generator's frequency of the last step [Hz] (the fixed clock for 'scripted')."""
         self.lateral = (LateralStabilizer(lateral) if lateral is not None and lateral.active
                         else None)
+        if not isinstance(rates, bool):
+            raise ValueError(f"rates must be true or false, got {rates!r}")
+        self.rates = rates
+        self.rates_dt_s = (self.rhythm.config.control_dt_s if self.rhythm
+                           else SimConfig().control_dt_s)
+        self._last_rpy: tuple[float, float, float] | None = None
 
     @property
     def output_names(self) -> tuple[str, ...]:
@@ -74,17 +88,38 @@ class Prior:
         """Whether the policy observes the generator's phase."""
         return self.rhythm is not None
 
+    @property
+    def rate_inputs(self) -> bool:
+        """Whether the policy observes the body's rates."""
+        return self.rates
+
     def reset(self) -> None:
-        """Restart the rhythm's phase and the lateral stabiliser (nothing else has state)."""
+        """Restart the rhythm's phase, the lateral stabiliser and the rates' last angles."""
+        self._last_rpy = None
         if self.lateral:
             self.lateral.reset()
         if self.rhythm:
             self.rhythm.reset()
             self.frequency_hz = float("nan")
 
-    def observation(self) -> np.ndarray:
-        """Inputs the prior adds to the observation: (sin phi, cos phi), or none."""
-        return self.rhythm.observation() if self.rhythm else np.zeros(0, dtype=np.float32)
+    def observation(self, observation: np.ndarray | None = None) -> np.ndarray:
+        """Inputs the prior adds to the 34-D `observation`: (sin phi, cos phi) for a rhythm,
+        then the body rates / RATE_SCALE for a prior with `rates` (which advances them: call
+        once per control step), or none."""
+        phase = self.rhythm.observation() if self.rhythm else np.zeros(0, dtype=np.float32)
+        if not self.rates:
+            return phase
+        if observation is None:
+            raise ValueError("a prior with rates needs the observation")
+        return np.concatenate([phase, self._rates(observation[QUAT])]).astype(np.float32)
+
+    def _rates(self, quat_xyzw) -> np.ndarray:
+        rpy = rpy_of(quat_xyzw)
+        last = self._last_rpy or rpy
+        self._last_rpy = rpy
+        d = [rpy[0] - last[0], rpy[1] - last[1],
+             (rpy[2] - last[2] + math.pi) % (2.0 * math.pi) - math.pi]
+        return np.array(d, dtype=float) / (self.rates_dt_s * O.RATE_SCALE)
 
     def action(self, output: np.ndarray, time_s: float,
                observation: np.ndarray | None = None) -> np.ndarray:
@@ -125,6 +160,8 @@ class Prior:
                 "gait": asdict(self.gait) if self.gait else None, "generator": generator}
         if self.lateral:  # absent: no stabiliser (and every file from before it)
             meta["lateral"] = asdict(self.lateral.config)
+        if self.rates:  # absent: no rate inputs (every file from before them)
+            meta["rates"] = True
         return meta
 
     @classmethod
@@ -135,6 +172,9 @@ class Prior:
             raise ValueError(f"prior is {kind!r}, this stack knows {list(PRIORS)}")
         lateral = meta.get("lateral")
         lateral = None if lateral is None else _build(LateralConfig, lateral, "lateral")
+        rates = meta.get("rates", False)
+        if not isinstance(rates, bool):
+            raise ValueError(f"rates is {rates!r}, needs true or false")
         if kind == "none":
             scale, gait = 0.0, None
         else:
@@ -146,12 +186,12 @@ class Prior:
         if kind != "rhythm":
             if generator is not None:
                 raise ValueError(f"generator is {generator!r} for prior {kind!r}, needs null")
-            return cls(kind, scale, gait, lateral=lateral)
+            return cls(kind, scale, gait, lateral=lateral, rates=rates)
         if not isinstance(generator, dict) or generator.get("kind") != GENERATOR_KIND:
             got = generator.get("kind") if isinstance(generator, dict) else generator
             raise ValueError(f"generator.kind is {got!r}, this stack knows {GENERATOR_KIND!r}")
         fields = {k: v for k, v in generator.items() if k != "kind"}
-        return cls(kind, scale, gait, _build(RhythmConfig, fields, "generator"), lateral)
+        return cls(kind, scale, gait, _build(RhythmConfig, fields, "generator"), lateral, rates)
 
 
 def _build(cls, fields, name: str):

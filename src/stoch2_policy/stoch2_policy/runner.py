@@ -54,7 +54,7 @@ CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_ret
                 "rollout_s", "update_s", "check_s", "inference_us_per_step", "lag_weight_mean",
                 "lag_weight_capped")
 ADDED_SETTINGS = {"overlap": False, "env.w_pitch": 0.0, "env.terminate_pitch_deg": 35.0,
-                  "env.terminate_roll_deg": 30.0}
+                  "env.terminate_roll_deg": 30.0, "env.observe_rates": False}
 """Settings added after runs were saved, with the value those runs trained with."""
 
 
@@ -128,7 +128,8 @@ class Runner:
         if config.init_from and not resuming:
             command_range = ((config.env.v_des_min, config.env.v_des_max)
                              if config.env.speed_command else None)
-            meta = warm_start(self.model, policy_path(config.init_from), command_range)
+            meta = warm_start(self.model, policy_path(config.init_from), command_range,
+                              config.env.obs_names)
             self.progress["init_from"] = json.dumps(_init_record(config.init_from, meta))
         self.ppo = PPO(self.model, config.ppo)
         if resuming:

@@ -37,7 +37,17 @@ SCHEDULE_FORMAT = "stoch2-schedule/1"
 BLEND_S = 0.5  # [s] default crossfade after a switch
 SHARED = ("spine", "prior", "residual_scale", "gait", "generator", "lateral", "obs_names",
           "action_names")
-"""Metadata every policy of a schedule must share (the robot, the prior, the layouts)."""
+"""Metadata every policy of a schedule must share (the robot, the prior, the layouts; the
+body-rate inputs may differ between entries: the schedule's prior computes them for those
+that take them)."""
+
+
+def _shared(meta: dict, field: str):
+    """meta[field] as the SHARED check compares it (obs_names without the rate inputs)."""
+    value = meta.get(field)
+    if field == "obs_names" and isinstance(value, list):
+        return [n for n in value if n not in O.RATE_NAMES]
+    return value
 
 
 class ScheduleError(ValueError):
@@ -71,7 +81,8 @@ class ScheduledController:
         self.v_des = self.speeds[-1]
         self.active = self.policies[self.v_des]
         first = self.active.metadata
-        self.prior = Prior.from_metadata(first)
+        rates = any(p.prior.rate_inputs for p in self.policies.values())
+        self.prior = Prior.from_metadata({**first, "rates": rates})
         rhythm = self.prior.rhythm
         dt = rhythm.config.control_dt_s if rhythm else SimConfig().control_dt_s
         self.blend_steps = max(0, round(blend_s / dt))
@@ -108,15 +119,23 @@ class ScheduledController:
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
         """The active actor's output (crossfaded from the previous one's just after a
         switch) through the schedule's prior: as PolicyController.act for one policy."""
-        x = torch.as_tensor(O.policy_input(observation, self.prior.observation(), None),
-                            dtype=torch.float32)
-        out = self.active.actor(x).numpy()
+        extra = self.prior.observation(observation)
+        out = self._output(self.active, observation, extra)
         self._steps += 1
         if self._blend_left > 0:
             w = self._blend_left / (self.blend_steps + 1)
-            out = w * self._previous.actor(x).numpy() + (1.0 - w) * out
+            out = w * self._output(self._previous, observation, extra) + (1.0 - w) * out
             self._blend_left -= 1
         return self.prior.action(out, time_s, observation)
+
+
+    def _output(self, policy, observation: np.ndarray, extra: np.ndarray) -> np.ndarray:
+        """One entry's output; `extra` is the schedule prior's inputs, without the rates
+        for an entry that does not take them."""
+        if self.prior.rate_inputs and not policy.prior.rate_inputs:
+            extra = extra[:len(extra) - len(O.RATE_NAMES)]
+        x = torch.as_tensor(O.policy_input(observation, extra, None), dtype=torch.float32)
+        return policy.actor(x).numpy()
 
 
 def read_entries(path: Path) -> tuple[dict[float, str], float]:
@@ -170,9 +189,10 @@ def read_schedule(path: Path) -> ScheduledController:
             first = (file, meta)
         else:
             for field in SHARED:
-                if meta.get(field) != first[1].get(field):
+                mine, theirs = _shared(meta, field), _shared(first[1], field)
+                if mine != theirs:
                     raise ScheduleError(f"{path}: {file} and {first[0]} differ in {field}: "
-                                        f"{meta.get(field)!r} against {first[1].get(field)!r}")
+                                        f"{mine!r} against {theirs!r}")
             if _torque_limit(meta) != _torque_limit(first[1]):
                 raise ScheduleError(f"{path}: {file} and {first[0]} differ in "
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
