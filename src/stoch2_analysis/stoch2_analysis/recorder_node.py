@@ -65,7 +65,7 @@ class RecorderNode(Node):
         for t in topics:
             self.writer.add_topic(t.name, t.msg_type, t.qos)
             self.subs.append((t.name, self.readers.create_subscription(
-                I.message_class(t.msg_type), t.name, _never_called, (qos_profile(__import__('dataclasses').replace(t.qos, reliability='best_effort')) if __import__('os').environ.get('EXP_REC_BE') else qos_profile(t.qos)),  # EXPERIMENT
+                I.message_class(t.msg_type), t.name, _never_called, qos_profile(t.qos),
                 raw=True)))
         self.create_timer(params["poll_period_s"], self._take)
         self.create_timer(params["flush_period_s"], self._flush)
