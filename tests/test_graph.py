@@ -24,13 +24,14 @@ RHYTHM_SECONDS = 2.0  # [s] sim time of the learned-rhythm parity run
 
 
 def graph_config(path, controller: str = "scripted", seconds: float = SECONDS,
-                 v_des: float = 2.0) -> str:
-    """ros__parameters for the three nodes, the sim matching EvalConfig().sim_config(0)."""
+                 v_des: float = 2.0, spine: str = "active") -> str:
+    """ros__parameters for the three nodes, the sim matching EvalConfig(spine).sim_config(0)."""
     settings = I.SimNodeSettings(mode="lockstep", duration_s=seconds, watchdog_timeout_s=30.0,
                                  wait_subscribers=2, wait_all_topics=True)
     params = {
-        "sim_node": {"ros__parameters": I.to_parameters(EvalConfig().sim_config(0), settings)},
-        "policy_node": {"ros__parameters": {"controller": controller, "spine_mode": "active",
+        "sim_node": {"ros__parameters": I.to_parameters(EvalConfig(spine=spine).sim_config(0),
+                                                        settings)},
+        "policy_node": {"ros__parameters": {"controller": controller, "spine_mode": spine,
                                             "v_des": v_des}},
         "recorder_node": {"ros__parameters": {"topics": [t.name for t in I.TOPICS]}},
     }
@@ -38,9 +39,10 @@ def graph_config(path, controller: str = "scripted", seconds: float = SECONDS,
     return str(path)
 
 
-def _run_graph(tmp, controller: str, seconds: float, v_des: float = 2.0) -> dict:
+def _run_graph(tmp, controller: str, seconds: float, v_des: float = 2.0,
+               spine: str = "active") -> dict:
     config = bringup.BringupConfig(config=graph_config(tmp / "graph.yaml", controller, seconds,
-                                                       v_des),
+                                                       v_des, spine),
                                    out=str(tmp / "bag"), duration_s=seconds,
                                    log_dir=str(tmp / "logs"), wall_limit_s=60.0)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
@@ -135,15 +137,18 @@ def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
     assert set(read_bag(out)) == {t.name for t in I.TOPICS}
 
 
-def test_lockstep_graph_runs_the_released_spine_schedule_as_in_process(tmp_path):
-    """The released speed schedule at a speed other than its fastest (so the policy node
-    switches entry before its first state), whose entries are learned-rhythm policies with
-    the lateral stabiliser: the phase and the stabiliser's last angles and heading
-    reference are controller state, which the node must step exactly as run_trial does.
-    Through the graph against run_trial, to 1e-9."""
-    graph = _run_graph(tmp_path, "spine_speeds", RHYTHM_SECONDS, v_des=1.5)
+def test_lockstep_graph_runs_a_released_schedule_with_body_rates_as_in_process(tmp_path):
+    """The released rigid speed schedule at 2.0 m/s, a speed other than its fastest (so the
+    policy node switches entry before its first state). Its entries are learned-rhythm
+    policies with the lateral stabiliser, and the 2.0 m/s one also takes the body rates,
+    which the schedule's prior differences from the quaternions. The phase, the stabiliser's
+    last angles and heading reference and the rates' last angles are controller state,
+    which the node must step exactly as run_trial does. Through the graph against
+    run_trial, to 1e-9."""
+    graph = _run_graph(tmp_path, "rigid_speeds", RHYTHM_SECONDS, v_des=2.0, spine="rigid")
     assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
-    controller = make_controller("spine_speeds", 1.5)
+    controller = make_controller("rigid_speeds", 2.0)
+    assert controller.active.prior.rate_inputs and controller.prior.rate_inputs
     act, offsets, frequencies = controller.act, [], []
 
     def recording_act(observation, time_s):
@@ -153,7 +158,7 @@ def test_lockstep_graph_runs_the_released_spine_schedule_as_in_process(tmp_path)
         return action
 
     controller.act = recording_act
-    ref = run_trial(EvalConfig().sim_config(0), controller, RHYTHM_SECONDS)
+    ref = run_trial(EvalConfig(spine="rigid").sim_config(0), controller, RHYTHM_SECONDS)
     bag = read_trace(graph["bag"])
     steps = round(RHYTHM_SECONDS / 0.01)
     assert bag.position.shape == ref.position.shape == (steps + 1, R.NUM_MOTORS)
