@@ -25,7 +25,7 @@ def test_bad_soak_settings_are_refused():
 
 
 def test_a_short_soak_accounts_for_every_message(tmp_path):
-    results = run_soak(SoakConfig(minutes=0.1, sample_period_s=1.0, warmup_s=0.0), tmp_path)
+    results = run_soak(SoakConfig(minutes=0.05, sample_period_s=0.5, warmup_s=0.0), tmp_path)
     assert results["exit_codes"] == {"sim": 0, "policy": 0, "recorder": 0}
     assert results["recorded"] + results["lost"] == results["published"]
     assert results["recorded"] == sum(results["recorded_per_topic"].values()) > 0
