@@ -72,18 +72,18 @@ class EnvConfig:
     lateral_kd_roll: float = 0.0  # [m s/rad]
     lateral_kp_yaw: float = 0.0  # [1/rad]
     lateral_kd_yaw: float = 0.0  # [s/rad]
-    terminate_pitch_deg: float = 35.0  # [deg] training episodes end past this |pitch|
-    #                                    (default: the robot's fall criterion, FALL_PITCH_RAD)
-    terminate_roll_deg: float = 30.0  # [deg] and past this |roll| (FALL_ROLL_RAD)
+    terminate_pitch_deg: float = R.FALL_PITCH_DEG  # [deg] training episodes end past this
+    #                                                |pitch| (default: the fall criterion)
+    terminate_roll_deg: float = R.FALL_ROLL_DEG  # [deg] and past this |roll|
     observe_rates: bool = False  # the policy also takes the body's roll, pitch and yaw rates
     #                              (not the study's; observation.RATE_NAMES)
 
     def __post_init__(self):
         if self.prior not in PRIORS:
             raise ValueError(f"prior must be one of {list(PRIORS)}, got {self.prior!r}")
-        for name, fall_rad in (("terminate_pitch_deg", R.FALL_PITCH_RAD),
-                               ("terminate_roll_deg", R.FALL_ROLL_RAD)):
-            value, fall_deg = getattr(self, name), round(math.degrees(fall_rad), 9)
+        for name, fall_deg in (("terminate_pitch_deg", R.FALL_PITCH_DEG),
+                               ("terminate_roll_deg", R.FALL_ROLL_DEG)):
+            value = getattr(self, name)
             number = isinstance(value, (int, float)) and not isinstance(value, bool)
             if not (number and 0.0 < value <= fall_deg):
                 raise ValueError(f"{name} must be in (0, {fall_deg:g}] (the robot falls "
@@ -92,15 +92,15 @@ class EnvConfig:
     @property
     def margin_rad(self) -> tuple[float, float] | None:
         """(pitch, roll) limits [rad] tighter than the fall criterion, or None."""
-        pitch, roll = math.radians(self.terminate_pitch_deg), math.radians(self.terminate_roll_deg)
-        if pitch >= R.FALL_PITCH_RAD - 1e-12 and roll >= R.FALL_ROLL_RAD - 1e-12:
+        if (self.terminate_pitch_deg, self.terminate_roll_deg) == (R.FALL_PITCH_DEG,
+                                                                   R.FALL_ROLL_DEG):
             return None
-        return pitch, roll
+        return math.radians(self.terminate_pitch_deg), math.radians(self.terminate_roll_deg)
 
     def robot_criterion(self) -> EnvConfig:
         """This config with episodes ending at the robot's fall criterion only."""
-        return replace(self, terminate_pitch_deg=EnvConfig.terminate_pitch_deg,
-                       terminate_roll_deg=EnvConfig.terminate_roll_deg)
+        return replace(self, terminate_pitch_deg=R.FALL_PITCH_DEG,
+                       terminate_roll_deg=R.FALL_ROLL_DEG)
 
     @property
     def obs_names(self) -> tuple[str, ...]:

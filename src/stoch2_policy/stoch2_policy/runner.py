@@ -47,14 +47,16 @@ from stoch2_policy.ppo import PPO, ActorCritic
 from stoch2_policy.storage import RolloutStorage
 from stoch2_policy.train_config import TrainConfig
 from stoch2_policy.workers import RolloutWorkers, actor_weights
+from stoch2_sim import robot as R
 
 CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_return",
                 "episode_length", "speed_mps", "energy_j_per_step", "reward_velocity",
                 "reward_energy", *CHECK_FIELDS, "loss_policy", "loss_value", "approx_kl",
                 "rollout_s", "update_s", "check_s", "inference_us_per_step", "lag_weight_mean",
                 "lag_weight_capped")
-ADDED_SETTINGS = {"overlap": False, "env.w_pitch": 0.0, "env.terminate_pitch_deg": 35.0,
-                  "env.terminate_roll_deg": 30.0, "env.observe_rates": False}
+ADDED_SETTINGS = {"overlap": False, "env.w_pitch": 0.0,
+                  "env.terminate_pitch_deg": R.FALL_PITCH_DEG,
+                  "env.terminate_roll_deg": R.FALL_ROLL_DEG, "env.observe_rates": False}
 """Settings added after runs were saved, with the value those runs trained with."""
 
 

@@ -128,7 +128,6 @@ class ScheduledController:
             self._blend_left -= 1
         return self.prior.action(out, time_s, observation)
 
-
     def _output(self, policy, observation: np.ndarray, extra: np.ndarray) -> np.ndarray:
         """One entry's output; `extra` is the schedule prior's inputs, without the rates
         for an entry that does not take them."""

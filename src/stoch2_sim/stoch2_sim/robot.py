@@ -142,8 +142,10 @@ LOWER_HIP_LIMITS_RAD = (-0.55, 1.20)
 LOWER_KNEE_LIMITS_RAD = (-1.20, 0.65)
 
 # A fall, as the group's env defined it: roll > 30 deg, pitch > 35 deg, or the base too low.
-FALL_ROLL_RAD = math.radians(30.0)
-FALL_PITCH_RAD = math.radians(35.0)
+FALL_ROLL_DEG = 30.0  # [deg] |roll| past this is a fall
+FALL_PITCH_DEG = 35.0  # [deg] |pitch| past this is a fall
+FALL_ROLL_RAD = math.radians(FALL_ROLL_DEG)
+FALL_PITCH_RAD = math.radians(FALL_PITCH_DEG)
 FALL_HEIGHT_M = 0.12
 
 
