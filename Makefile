@@ -10,6 +10,10 @@ SOURCES := $(shell find src -name '*.py' -o -name 'package.xml' -o -name 'setup.
 # DDS stays on this machine unless the user opens it up (README, "Several computers").
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export PYTHONUNBUFFERED := 1
+# make test runs the suite in TEST_JOBS pytest-xdist workers (much of it waits on
+# processes and wall-clock time); each worker's graphs get their own ROS domains
+# (tests/conftest.py). TEST_JOBS=0 runs it in one process.
+TEST_JOBS ?= 2
 RUN := source $(VENV)/bin/activate && source install/setup.bash &&
 
 .PHONY: setup demo test bench bench-sb3 lint clean
@@ -30,7 +34,7 @@ demo: setup
 
 test: setup
 	$(RUN) ruff check src tests
-	$(RUN) python -m pytest -q tests
+	$(RUN) python -m pytest -q -n $(TEST_JOBS) tests
 
 bench: setup
 	$(RUN) python -m stoch2_analysis.bench --out runs/bench.json

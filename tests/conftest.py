@@ -5,7 +5,14 @@ import os
 import pytest
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
+# A run takes a domain from its pid (so that two runs on one machine rarely meet); under
+# pytest-xdist from the controller's pid, and each worker 5 domains further on (a test
+# may run several graphs at once on the next domains).
+_worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+if _worker.startswith("gw"):
+    os.environ["ROS_DOMAIN_ID"] = str(100 + (os.getppid() + 5 * int(_worker[2:])) % 100)
+else:
+    os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
 
 
 @pytest.fixture(scope="session")
