@@ -52,6 +52,23 @@ def test_rates_are_recorded_and_old_files_have_none():
         Prior.from_metadata({**meta, "rates": "yes"})
 
 
+def test_the_rates_period_is_recorded_and_a_file_without_it_takes_the_rhythms():
+    scripted = Prior("scripted", 0.5, rates=True, rates_dt_s=0.005)  # a 200 Hz controller
+    meta = scripted.metadata()
+    assert meta["rates_dt_s"] == 0.005 and Prior.from_metadata(meta).rates_dt_s == 0.005
+    scripted.observation(_obs())
+    assert scripted.observation(_obs(pitch=0.01))[1] == pytest.approx(
+        0.01 / (0.005 * O.RATE_SCALE), abs=1e-3)
+    rhythm = Prior("rhythm", 0.5, BoundGait(), rates=True).metadata()
+    old = {k: v for k, v in rhythm.items() if k != "rates_dt_s"}  # the released entries
+    assert Prior.from_metadata(old).rates_dt_s == rhythm["generator"]["control_dt_s"]
+    env = EnvConfig(prior="scripted", observe_rates=True).make_prior(0.02)
+    assert env.metadata()["rates_dt_s"] == 0.02
+    for bad in (0, -0.01, float("nan"), "0.01", True):
+        with pytest.raises(ValueError, match="rates_dt_s"):
+            Prior.from_metadata({**meta, "rates_dt_s": bad})
+
+
 def test_env_layout_puts_rates_after_the_phase_and_before_the_command():
     config = EnvConfig(prior="rhythm", observe_rates=True, speed_command=True)
     names = config.obs_names

@@ -141,7 +141,7 @@ class EnvConfig:
                                 kd_roll_m_s_per_rad=self.lateral_kd_roll,
                                 kp_yaw=self.lateral_kp_yaw, kd_yaw_s=self.lateral_kd_yaw, **dt)
         return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm, lateral,
-                     self.observe_rates)
+                     self.observe_rates, control_dt_s)
 
 
 def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,

@@ -46,7 +46,7 @@ class Prior:
 
     def __init__(self, kind: str, residual_scale: float = 0.5, gait: BoundGait | None = None,
                  rhythm: RhythmConfig | None = None, lateral: LateralConfig | None = None,
-                 rates: bool = False):
+                 rates: bool = False, rates_dt_s: float | None = None):
         if kind not in PRIORS:
             raise ValueError(f"prior must be one of {list(PRIORS)}, got {kind!r}")
         self.kind = kind
@@ -60,8 +60,14 @@ class Prior:
         if not isinstance(rates, bool):
             raise ValueError(f"rates must be true or false, got {rates!r}")
         self.rates = rates
-        self.rates_dt_s = (self.rhythm.config.control_dt_s if self.rhythm
-                           else SimConfig().control_dt_s)
+        if rates_dt_s is None:  # files from before rates_dt_s: the rhythm's step
+            rates_dt_s = (self.rhythm.config.control_dt_s if self.rhythm
+                          else SimConfig().control_dt_s)
+        number = isinstance(rates_dt_s, (int, float)) and not isinstance(rates_dt_s, bool)
+        if not (number and 0 < rates_dt_s < math.inf):
+            raise ValueError(f"rates_dt_s is {rates_dt_s!r}, needs a finite number > 0")
+        self.rates_dt_s = float(rates_dt_s)
+        """The control period [s] the rates are differenced over."""
         self._last_rpy: tuple[float, float, float] | None = None
 
     @property
@@ -162,6 +168,7 @@ class Prior:
             meta["lateral"] = asdict(self.lateral.config)
         if self.rates:  # absent: no rate inputs (every file from before them)
             meta["rates"] = True
+            meta["rates_dt_s"] = self.rates_dt_s
         return meta
 
     @classmethod
@@ -175,6 +182,7 @@ class Prior:
         rates = meta.get("rates", False)
         if not isinstance(rates, bool):
             raise ValueError(f"rates is {rates!r}, needs true or false")
+        rates_dt_s = meta.get("rates_dt_s")
         if kind == "none":
             scale, gait = 0.0, None
         else:
@@ -186,12 +194,13 @@ class Prior:
         if kind != "rhythm":
             if generator is not None:
                 raise ValueError(f"generator is {generator!r} for prior {kind!r}, needs null")
-            return cls(kind, scale, gait, lateral=lateral, rates=rates)
+            return cls(kind, scale, gait, lateral=lateral, rates=rates, rates_dt_s=rates_dt_s)
         if not isinstance(generator, dict) or generator.get("kind") != GENERATOR_KIND:
             got = generator.get("kind") if isinstance(generator, dict) else generator
             raise ValueError(f"generator.kind is {got!r}, this stack knows {GENERATOR_KIND!r}")
         fields = {k: v for k, v in generator.items() if k != "kind"}
-        return cls(kind, scale, gait, _build(RhythmConfig, fields, "generator"), lateral, rates)
+        return cls(kind, scale, gait, _build(RhythmConfig, fields, "generator"), lateral, rates,
+                   rates_dt_s)
 
 
 def _build(cls, fields, name: str):
