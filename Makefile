@@ -34,7 +34,7 @@ demo: setup
 
 test: setup
 	$(RUN) ruff check src tests
-	$(RUN) python -m pytest -q -n $(TEST_JOBS) tests
+	$(RUN) python -m pytest -q -n $(TEST_JOBS) --dist loadgroup tests
 
 bench: setup
 	$(RUN) python -m stoch2_analysis.bench --out runs/bench.json

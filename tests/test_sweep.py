@@ -15,6 +15,11 @@ import pytest
 from stoch2_policy.sweep import load_sweep, main, run_status
 from stoch2_policy.train_config import SettingError
 
+# Under pytest-xdist these tests share one worker: the first local Ray of a fresh machine
+# writes the per-user authentication token (sweep.ray_home), which two heads starting at
+# once could race for.
+pytestmark = pytest.mark.xdist_group("ray")
+
 TINY = {"envs": 1, "eval_every": 1, "ppo.steps_per_env": 128, "ppo.epochs": 1}
 
 
