@@ -62,6 +62,9 @@ def test_the_rates_period_is_recorded_and_a_file_without_it_takes_the_rhythms():
     rhythm = Prior("rhythm", 0.5, BoundGait(), rates=True).metadata()
     old = {k: v for k, v in rhythm.items() if k != "rates_dt_s"}  # the released entries
     assert Prior.from_metadata(old).rates_dt_s == rhythm["generator"]["control_dt_s"]
+    assert "rates_dt_s" not in rhythm  # the generator's control_dt_s is the one copy
+    with pytest.raises(ValueError, match="rates_dt_s is 0.005, but the prior steps every"):
+        Prior.from_metadata({**rhythm, "rates_dt_s": 0.005})
     env = EnvConfig(prior="scripted", observe_rates=True).make_prior(0.02)
     assert env.metadata()["rates_dt_s"] == 0.02
     for bad in (0, -0.01, float("nan"), "0.01", True):

@@ -60,9 +60,14 @@ class Prior:
         if not isinstance(rates, bool):
             raise ValueError(f"rates must be true or false, got {rates!r}")
         self.rates = rates
-        if rates_dt_s is None:  # files from before rates_dt_s: the rhythm's step
-            rates_dt_s = (self.rhythm.config.control_dt_s if self.rhythm
-                          else SimConfig().control_dt_s)
+        clocked = self.rhythm or self.lateral  # a part that records its own control period
+        if clocked is not None:  # the rates use it: one copy of the period in the file
+            if rates_dt_s is not None and rates_dt_s != clocked.config.control_dt_s:
+                raise ValueError(f"rates_dt_s is {rates_dt_s!r}, but the prior steps every "
+                                 f"{clocked.config.control_dt_s!r} s")
+            rates_dt_s = clocked.config.control_dt_s
+        elif rates_dt_s is None:  # files from before rates_dt_s
+            rates_dt_s = SimConfig().control_dt_s
         number = isinstance(rates_dt_s, (int, float)) and not isinstance(rates_dt_s, bool)
         if not (number and 0 < rates_dt_s < math.inf):
             raise ValueError(f"rates_dt_s is {rates_dt_s!r}, needs a finite number > 0")
@@ -168,7 +173,8 @@ class Prior:
             meta["lateral"] = asdict(self.lateral.config)
         if self.rates:  # absent: no rate inputs (every file from before them)
             meta["rates"] = True
-            meta["rates_dt_s"] = self.rates_dt_s
+            if not (self.rhythm or self.lateral):  # else their control_dt_s is the period
+                meta["rates_dt_s"] = self.rates_dt_s
         return meta
 
     @classmethod
