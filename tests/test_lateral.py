@@ -48,6 +48,41 @@ def test_limits_clip_and_yaw_wraps_across_pi():
     assert steer == pytest.approx(0.3)  # clipped at max_steer
 
 
+def test_heading_integral_by_hand_and_no_wind_up_while_saturated():
+    from dataclasses import replace
+
+    lat = LateralStabilizer(replace(GAINS, kd_yaw_s=0.0, ki_yaw_per_s=2.0))
+    lat.offsets(quat(0.0, 0.0, 0.0))  # heading 0; the integral starts at 0
+    _, steer = lat.offsets(quat(0.0, 0.0, 0.1))  # error 0.1: the integral is still 0
+    assert steer == pytest.approx(0.5 * 0.1)
+    assert lat.heading_integral == pytest.approx(0.1 * 0.01)
+    _, steer = lat.offsets(quat(0.0, 0.0, 0.1))
+    assert steer == pytest.approx(0.5 * 0.1 + 2.0 * 0.001)
+    for _ in range(5):  # a large error saturates the output: the integral stops growing
+        _, steer = lat.offsets(quat(0.0, 0.0, 1.0))
+    held = lat.heading_integral
+    _, steer = lat.offsets(quat(0.0, 0.0, 1.0))
+    assert steer == pytest.approx(0.3) and lat.heading_integral == held
+    _, steer = lat.offsets(quat(0.0, 0.0, -0.2))  # the error turns: it integrates again
+    assert lat.heading_integral == pytest.approx(held - 0.2 * 0.01)
+    lat.reset()
+    assert lat.heading_integral == 0.0
+
+
+def test_files_from_before_the_heading_integral_load_without_it():
+    prior = Prior("rhythm", 0.5, BoundGait(), lateral=GAINS)
+    meta = prior.metadata()
+    assert meta["lateral"]["ki_yaw_per_s"] == 0.0  # written by this stack
+    old = {**meta, "lateral": {k: v for k, v in meta["lateral"].items()
+                               if k != "ki_yaw_per_s"}}
+    assert Prior.from_metadata(old).lateral.config == GAINS
+    with pytest.raises(ValueError, match="lateral.kp_yaw is missing"):
+        Prior.from_metadata({**meta, "lateral": {k: v for k, v in meta["lateral"].items()
+                                                 if k != "kp_yaw"}})
+    with pytest.raises(ValueError, match="lateral ki_yaw_per_s must be a finite number"):
+        LateralConfig(ki_yaw_per_s=math.nan)
+
+
 def test_seven_d_action_with_zero_differentials_is_the_five_d_one():
     physical = BoundGait().at_phase(0.3)
     five = A.joint_targets(physical)

@@ -2,6 +2,7 @@
 the YAML honoured, spine mode checked across the graph."""
 
 import json
+import math
 import shutil
 import subprocess
 import sys
@@ -31,6 +32,14 @@ def test_unknown_spine_mode_is_refused_by_simconfig_and_joint_targets():
         SimConfig(spine_mode="Rigid")
     with pytest.raises(ValueError, match=CHOICES):
         joint_targets(np.array([0.15, 0.0, 0.15, 0.0, 0.0]), "Rigid")
+
+
+def test_is_real_takes_finite_ints_and_floats_only():
+    from stoch2_sim.config import is_real
+
+    assert is_real(0) and is_real(-2.5) and is_real(1e300)
+    for bad in (True, False, math.nan, math.inf, -math.inf, "1.0", None, [1.0]):
+        assert not is_real(bad), bad
 
 
 def test_control_period_must_be_a_whole_number_of_physics_steps():

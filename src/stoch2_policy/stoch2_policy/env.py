@@ -39,6 +39,7 @@ from stoch2_policy.lateral import LateralConfig
 from stoch2_policy.prior import PRIORS, RHYTHM_NAMES, Prior
 from stoch2_policy.rhythm import RhythmConfig
 from stoch2_sim import robot as R
+from stoch2_sim.config import is_real
 from stoch2_sim.geometry import rpy_of
 from stoch2_sim.simulator import SimConfig, Simulator
 
@@ -72,6 +73,7 @@ class EnvConfig:
     lateral_kd_roll: float = 0.0  # [m s/rad]
     lateral_kp_yaw: float = 0.0  # [1/rad]
     lateral_kd_yaw: float = 0.0  # [s/rad]
+    lateral_ki_yaw: float = 0.0  # [1/(rad s)] heading integral (0: the PD law)
     terminate_pitch_deg: float = R.FALL_PITCH_DEG  # [deg] training episodes end past this
     #                                                |pitch| (default: the fall criterion)
     terminate_roll_deg: float = R.FALL_ROLL_DEG  # [deg] and past this |roll|
@@ -84,8 +86,7 @@ class EnvConfig:
         for name, fall_deg in (("terminate_pitch_deg", R.FALL_PITCH_DEG),
                                ("terminate_roll_deg", R.FALL_ROLL_DEG)):
             value = getattr(self, name)
-            number = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not (number and 0.0 < value <= fall_deg):
+            if not (is_real(value) and 0.0 < value <= fall_deg):
                 raise ValueError(f"{name} must be in (0, {fall_deg:g}] (the robot falls "
                                  f"past {fall_deg:g} deg), got {value!r}")
 
@@ -139,7 +140,8 @@ class EnvConfig:
                                   stride_max=self.rhythm_stride_max, **dt)
         lateral = LateralConfig(kp_roll_m_per_rad=self.lateral_kp_roll,
                                 kd_roll_m_s_per_rad=self.lateral_kd_roll,
-                                kp_yaw=self.lateral_kp_yaw, kd_yaw_s=self.lateral_kd_yaw, **dt)
+                                kp_yaw=self.lateral_kp_yaw, kd_yaw_s=self.lateral_kd_yaw,
+                                ki_yaw_per_s=self.lateral_ki_yaw, **dt)
         return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm, lateral,
                      self.observe_rates, control_dt_s)
 

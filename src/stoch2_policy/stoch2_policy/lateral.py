@@ -9,9 +9,12 @@ left-right differentials from the IMU orientation alone:
 
 - roll: dr = clip(-(kp_roll * roll + kd_roll * roll_rate), +-max_dr_m), added to the leg
   length r of the left legs and taken from the right ones (the low side pushes up);
-- heading: s = clip(kp_yaw * e + kd_yaw * yaw_rate, +-max_steer), e = yaw - yaw at the
-  first step, scales the left pairs' alpha swing about the gait's centre by (1 + s) and
-  the right pairs' by (1 - s) (the outer side's longer stride turns the body back).
+- heading: s = clip(kp_yaw * e + ki_yaw * integral(e dt) + kd_yaw * yaw_rate, +-max_steer),
+  e = yaw - yaw at the first step, scales the left pairs' alpha swing about the gait's
+  centre by (1 + s) and the right pairs' by (1 - s) (the outer side's longer stride turns
+  the body back). The integral term (0 unless set) removes the steady heading error that
+  a proportional law leaves against a steady turning moment; it integrates only while
+  the output is not saturated in the direction the error pushes (no wind-up).
 
 Rates are differences of the IMU angles over one control period (the layer is controller
 state like the rhythm's phase; `reset` restarts it). Its inputs are the observation's
@@ -27,11 +30,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stoch2_sim.config import is_real
 from stoch2_sim.geometry import rpy_of
 
 LATERAL_NAMES = ("lateral.dr_m", "lateral.steer")
 """The two differentials the layer appends to the physical 5-D action."""
 QUAT = slice(30, 34)  # the quaternion (x, y, z, w) in the 34-D observation
+LATERAL_ADDED = {"ki_yaw_per_s": 0.0}
+"""LateralConfig fields added after policy files were released, at the value that leaves
+those files' behaviour as it was (a file's lateral entry may lack them)."""
 
 
 @dataclass(frozen=True)
@@ -42,16 +49,16 @@ class LateralConfig:
     kd_roll_m_s_per_rad: float = 0.0  # [m s/rad] per rad/s of roll rate
     kp_yaw: float = 0.0  # [1/rad] swing scale difference per rad of heading error
     kd_yaw_s: float = 0.0  # [s/rad] per rad/s of yaw rate
+    ki_yaw_per_s: float = 0.0  # [1/(rad s)] per rad s of integrated heading error
     max_dr_m: float = 0.02  # [m] largest leg-length difference (each side)
     max_steer: float = 0.3  # largest swing scale difference (each side)
     control_dt_s: float = 0.01  # [s] control period the rates are taken over
 
     def __post_init__(self):
         for name in ("kp_roll_m_per_rad", "kd_roll_m_s_per_rad", "kp_yaw", "kd_yaw_s",
-                     "max_dr_m", "max_steer", "control_dt_s"):
+                     "ki_yaw_per_s", "max_dr_m", "max_steer", "control_dt_s"):
             value = getattr(self, name)
-            number = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not (number and math.isfinite(value)):
+            if not is_real(value):
                 raise ValueError(f"lateral {name} must be a finite number, got {value!r}")
         for name in ("max_dr_m", "max_steer", "control_dt_s"):
             if getattr(self, name) < 0 or (name == "control_dt_s" and self.control_dt_s == 0):
@@ -61,7 +68,7 @@ class LateralConfig:
     def active(self) -> bool:
         """Whether any gain is non-zero."""
         return any((self.kp_roll_m_per_rad, self.kd_roll_m_s_per_rad, self.kp_yaw,
-                    self.kd_yaw_s))
+                    self.kd_yaw_s, self.ki_yaw_per_s))
 
 
 def _wrap(angle: float) -> float:
@@ -69,7 +76,8 @@ def _wrap(angle: float) -> float:
 
 
 class LateralStabilizer:
-    """The PD law of `LateralConfig` with its state (last roll and yaw, heading reference)."""
+    """The law of `LateralConfig` with its state (last roll and yaw, heading reference and
+    the heading error's integral)."""
 
     def __init__(self, config: LateralConfig):
         self.config = config
@@ -79,6 +87,7 @@ class LateralStabilizer:
         """Forget the last angles; the next step's heading becomes the reference."""
         self._last: tuple[float, float] | None = None
         self.heading_ref = 0.0
+        self.heading_integral = 0.0  # [rad s]
 
     def offsets(self, quat_xyzw) -> tuple[float, float]:
         """(dr_m, steer) for this control step from the IMU quaternion (x, y, z, w)."""
@@ -90,7 +99,12 @@ class LateralStabilizer:
         yaw_rate = _wrap(yaw - self._last[1]) / c.control_dt_s
         self._last = (roll, yaw)
         dr = -(c.kp_roll_m_per_rad * roll + c.kd_roll_m_s_per_rad * roll_rate)
-        steer = c.kp_yaw * _wrap(yaw - self.heading_ref) + c.kd_yaw_s * yaw_rate
+        error = _wrap(yaw - self.heading_ref)
+        steer = c.kp_yaw * error + c.kd_yaw_s * yaw_rate
+        if c.ki_yaw_per_s:  # (a PD law's output stays bit for bit what it was)
+            steer += c.ki_yaw_per_s * self.heading_integral
+            if abs(steer) < c.max_steer or (steer > 0) != (error > 0):
+                self.heading_integral += error * c.control_dt_s
         return (min(max(dr, -c.max_dr_m), c.max_dr_m),
                 min(max(steer, -c.max_steer), c.max_steer))
 

@@ -28,9 +28,9 @@ import numpy as np
 from stoch2_policy import action as A
 from stoch2_policy import observation as O
 from stoch2_policy.gait import BoundGait
-from stoch2_policy.lateral import QUAT, LateralConfig, LateralStabilizer
+from stoch2_policy.lateral import LATERAL_ADDED, QUAT, LateralConfig, LateralStabilizer
 from stoch2_policy.rhythm import RhythmConfig, RhythmGenerator
-from stoch2_sim.config import SimConfig
+from stoch2_sim.config import SimConfig, is_real
 from stoch2_sim.geometry import rpy_of
 
 PRIORS = ("scripted", "none", "rhythm")
@@ -68,8 +68,7 @@ class Prior:
             rates_dt_s = clocked.config.control_dt_s
         elif rates_dt_s is None:  # files from before rates_dt_s
             rates_dt_s = SimConfig().control_dt_s
-        number = isinstance(rates_dt_s, (int, float)) and not isinstance(rates_dt_s, bool)
-        if not (number and 0 < rates_dt_s < math.inf):
+        if not (is_real(rates_dt_s) and rates_dt_s > 0):
             raise ValueError(f"rates_dt_s is {rates_dt_s!r}, needs a finite number > 0")
         self.rates_dt_s = float(rates_dt_s)
         """The control period [s] the rates are differenced over."""
@@ -184,7 +183,8 @@ class Prior:
         if kind not in PRIORS:
             raise ValueError(f"prior is {kind!r}, this stack knows {list(PRIORS)}")
         lateral = meta.get("lateral")
-        lateral = None if lateral is None else _build(LateralConfig, lateral, "lateral")
+        lateral = (None if lateral is None
+                   else _build(LateralConfig, lateral, "lateral", optional=LATERAL_ADDED))
         rates = meta.get("rates", False)
         if not isinstance(rates, bool):
             raise ValueError(f"rates is {rates!r}, needs true or false")
@@ -193,8 +193,7 @@ class Prior:
             scale, gait = 0.0, None
         else:
             scale, gait = meta.get("residual_scale"), _build(BoundGait, meta.get("gait"), "gait")
-            number = isinstance(scale, (int, float)) and not isinstance(scale, bool)
-            if not (number and 0 <= scale < math.inf):
+            if not (is_real(scale) and scale >= 0):
                 raise ValueError(f"residual_scale is {scale!r}, needs a finite number >= 0")
         generator = meta.get("generator")
         if kind != "rhythm":
@@ -209,12 +208,15 @@ class Prior:
                    rates_dt_s)
 
 
-def _build(cls, fields, name: str):
-    """cls(**fields), with an error that names the unknown or missing entries."""
+def _build(cls, fields, name: str, optional: dict | None = None):
+    """cls(**fields), with an error that names the unknown or missing entries (those in
+    `optional`, fields added after files were released, take their defaults)."""
     if not isinstance(fields, dict):
         raise ValueError(f"{name} is {fields!r}, needs an object of {cls.__name__} fields")
     known = cls.__dataclass_fields__
-    unknown, missing = sorted(set(fields) - set(known)), [k for k in known if k not in fields]
+    optional = optional or {}
+    unknown = sorted(set(fields) - set(known))
+    missing = [k for k in known if k not in fields and k not in optional]
     if unknown:
         raise ValueError(f"{name}.{unknown[0]} is not a {cls.__name__} field this stack knows")
     if missing:

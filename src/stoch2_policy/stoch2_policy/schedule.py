@@ -30,8 +30,9 @@ import torch
 
 from stoch2_policy import observation as O
 from stoch2_policy.controllers import SCHEDULE_SUFFIX as SUFFIX  # noqa: F401  (re-exported)
+from stoch2_policy.lateral import LATERAL_ADDED
 from stoch2_policy.prior import Prior
-from stoch2_sim.config import SimConfig
+from stoch2_sim.config import SimConfig, is_real
 
 SCHEDULE_FORMAT = "stoch2-schedule/1"
 BLEND_S = 0.5  # [s] default crossfade after a switch
@@ -43,10 +44,13 @@ that take them)."""
 
 
 def _shared(meta: dict, field: str):
-    """meta[field] as the SHARED check compares it (obs_names without the rate inputs)."""
+    """meta[field] as the SHARED check compares it (obs_names without the rate inputs; a
+    lateral entry with the fields that files from before them lack at their defaults)."""
     value = meta.get(field)
     if field == "obs_names" and isinstance(value, list):
         return [n for n in value if n not in O.RATE_NAMES]
+    if field == "lateral" and isinstance(value, dict):
+        return {**LATERAL_ADDED, **value}
     return value
 
 
@@ -158,8 +162,7 @@ def read_entries(path: Path) -> tuple[dict[float, str], float]:
             raise ScheduleError(f"{path}: speed {speed:g} m/s is listed twice")
         entries[speed] = str(file)
     blend = doc.get("blend_s", BLEND_S)
-    if not (isinstance(blend, (int, float)) and not isinstance(blend, bool)
-            and 0.0 <= blend < math.inf):
+    if not (is_real(blend) and blend >= 0.0):
         raise ScheduleError(f"{path}: blend_s is {blend!r}, needs a number of seconds >= 0")
     return entries, float(blend)
 

@@ -15,6 +15,13 @@ SpineMode = Literal["active", "rigid"]
 SPINE_MODES = ("active", "rigid")
 
 
+def is_real(value) -> bool:
+    """Whether `value` is a finite int or float (a bool, which Python counts as an int, is
+    not): the check every numeric setting read from a file or a parameter starts with."""
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and bool(np.isfinite(value)))
+
+
 def check_spine_mode(value: str, name: str = "spine_mode") -> str:
     """Return `value` if it is a known spine mode, else raise ValueError naming `name`."""
     if value not in SPINE_MODES:
