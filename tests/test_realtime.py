@@ -86,6 +86,8 @@ def test_a_stall_costs_its_own_slots_and_sim_time_keeps_wall_time(stalled_run):
     # ... every slot since t0 was stepped and published, or caught up (counted)
     assert abs(s["sim_time_s"] - s["wall_s"]) < PERIOD_S  # the clock kept wall time
     assert "slots missed" in stalled_run["log"]
+    assert s["gc_collections"] >= s["gc_full_collections"] >= 0  # the collector, timed
+    assert s["gc_pause_ms_max"] >= 0.0
     # on_time_fraction is printed, not asserted (a timing figure: the machine's load sets
     # it; the issue's >= 0.99 over 60 s was measured by hand, see the closing note).
 
@@ -173,3 +175,27 @@ def test_a_killed_sim_leaves_policy_and_recorder_running_and_a_gap_in_the_bag(tm
     print(f"sim restart: {restart} states from the first sim, then a {gap_s:.2f} s gap")
     assert gap_s >= 1.0  # the wall time between the kill and the new sim's first state
     assert json.loads(stats.read_text())["commands"]["accepted"] > 0  # the policy carried on
+
+
+def test_gc_pauses_are_timed_and_startup_objects_frozen_out_of_the_collectors_reach():
+    import gc
+
+    from stoch2_sim.ros_node import GcPauses, freeze_startup_objects
+
+    watch = GcPauses()
+    try:
+        gc.collect()
+        gc.collect(0)
+        summary = watch.summary()
+        assert summary["gc_collections"] >= 2 and summary["gc_full_collections"] >= 1
+        assert summary["gc_pause_ms_max"] > 0.0
+    finally:
+        watch.close()
+    assert watch._on_gc not in gc.callbacks
+    gc.collect()
+    assert watch.summary() == summary  # closed: no longer counting
+    try:
+        freeze_startup_objects()
+        assert gc.get_freeze_count() > 1000  # this test process's modules, at least
+    finally:
+        gc.unfreeze()

@@ -37,6 +37,7 @@ from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
 from stoch2_sim.config import SPINE_MODES, check_spine_mode, stamp_seconds
 from stoch2_sim.ros_node import (
+    GcPauses,
     log_final,
     qos_profile,
     read_parameters,
@@ -112,6 +113,7 @@ class PolicyNode(Node):
         self.rt_priority = params["rt_priority"]
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.stats_file = params["stats_file"]
+        self.gc = GcPauses()
         self.pub = self.create_publisher(JointState, I.JOINT_COMMANDS.name,
                                          qos_profile(I.JOINT_COMMANDS.qos))
         self.create_subscription(JointState, I.JOINT_STATES.name, self._on_joints,
@@ -185,7 +187,8 @@ class PolicyNode(Node):
         """At exit: the final log line and the stats file."""
         log_final(self, f"answered {self.answered} states")
         if self.stats_file:
-            Path(self.stats_file).write_text(json.dumps({"published": self.answered}))
+            Path(self.stats_file).write_text(json.dumps({"published": self.answered,
+                                                         **self.gc.summary()}))
 
 
 def check_policy_spine(spine_mode: str, controller) -> None:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
+import time
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -48,6 +50,54 @@ def set_rt_priority(node: Node, priority: int) -> None:
     node.get_logger().info(f"threads under SCHED_FIFO priority {priority}")
 
 
+class GcPauses:
+    """The garbage collector's runs in this process, timed through `gc.callbacks`.
+
+    A loop that keeps wall time must know how long the collector stopped it: a full
+    collection walks every container object alive, and a policy node holds about 180 000
+    of them after importing rclpy and torch (about 45-115 ms a full pass measured here).
+    """
+
+    def __init__(self):
+        self.collections = self.full_collections = 0
+        self.max_ms = 0.0
+        self._t0: float | None = None
+        gc.callbacks.append(self._on_gc)
+
+    def _on_gc(self, phase: str, info: dict) -> None:
+        if phase == "start":
+            self._t0 = time.perf_counter()
+        elif self._t0 is not None:
+            self.max_ms = max(self.max_ms, (time.perf_counter() - self._t0) * 1e3)
+            self.collections += 1
+            self.full_collections += info.get("generation") == 2
+            self._t0 = None
+
+    def summary(self) -> dict:
+        """Counts and the longest pause [ms], for a node's stats file."""
+        return {"gc_collections": self.collections,
+                "gc_full_collections": self.full_collections,
+                "gc_pause_ms_max": round(self.max_ms, 3)}
+
+    def close(self) -> None:
+        """Stop timing (the callback is removed)."""
+        if self._on_gc in gc.callbacks:
+            gc.callbacks.remove(self._on_gc)
+
+
+def freeze_startup_objects() -> None:
+    """Collect once, then move every object alive into the collector's permanent
+    generation (`gc.freeze`), so that later collections walk only what the loop itself
+    allocates, not the modules, messages types and networks built at start-up."""
+    callbacks = gc.callbacks[:]  # (this collection is start-up's, not the loop's: untimed)
+    gc.callbacks.clear()
+    try:
+        gc.collect()
+    finally:
+        gc.callbacks.extend(callbacks)
+    gc.freeze()
+
+
 def make_executor():
     """The executor every node spins: rclpy's EventsExecutor (C++ event queue).
 
@@ -64,13 +114,16 @@ def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int 
     tick() runs between callbacks and returns how long [s] the next wait may last.
 
     Call after rclpy.init(signal_handler_options=SignalHandlerOptions.NO), so that a
-    signal never lands inside a callback and the node can finish cleanly.
+    signal never lands inside a callback and the node can finish cleanly. Before the
+    loop, the objects built at start-up are frozen out of the garbage collector's reach
+    (freeze_startup_objects).
     """
     caught: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: caught.append(signum))
     executor = make_executor()
     executor.add_node(node)
+    freeze_startup_objects()
     try:
         while not caught and not done() and rclpy.ok():
             executor.spin_once(timeout_sec=tick())

@@ -33,6 +33,7 @@ from sensor_msgs.msg import Imu, JointState
 from stoch2_sim import interfaces as I
 from stoch2_sim import robot as R
 from stoch2_sim.ros_node import (
+    GcPauses,
     log_final,
     qos_profile,
     read_parameters,
@@ -130,6 +131,7 @@ class SimNode(Node):
         self.velocity: np.ndarray | None = None
         self.stamp_ns = 0
         self.stats = I.LoopStats(self.config.control_dt_s)
+        self.gc = GcPauses()
         self.published = 0
         self.started = False
         self.done = False
@@ -295,6 +297,7 @@ class SimNode(Node):
         figures = {**self.stats.summary(), "mode": self.settings.mode,
                    "published": self.published, "commands": dict(self.checker.counts),
                    "watchdog_trips": self.watchdog.trips, "sim_time_s": self.sim.state.time_s,
+                   **self.gc.summary(),
                    "sim_config": asdict(self.config)}
         if self.grid is not None and self.stats.steps:
             figures["wall_s"] = self.stats.last_step_s - self.grid.t0_s
