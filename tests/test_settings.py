@@ -37,7 +37,7 @@ def test_unknown_spine_mode_is_refused_by_simconfig_and_joint_targets():
 def test_is_real_takes_finite_ints_and_floats_only():
     from stoch2_sim.config import is_real
 
-    assert is_real(0) and is_real(-2.5) and is_real(1e300)
+    assert is_real(0) and is_real(-2.5) and is_real(1e300) and is_real(10**400)
     for bad in (True, False, math.nan, math.inf, -math.inf, "1.0", None, [1.0]):
         assert not is_real(bad), bad
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+import math
 import re
 from dataclasses import dataclass, field
 from typing import Literal
@@ -18,8 +19,9 @@ SPINE_MODES = ("active", "rigid")
 def is_real(value) -> bool:
     """Whether `value` is a finite int or float (a bool, which Python counts as an int, is
     not): the check every numeric setting read from a file or a parameter starts with."""
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and bool(np.isfinite(value)))
+    if isinstance(value, bool):
+        return False
+    return isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
 
 
 def check_spine_mode(value: str, name: str = "spine_mode") -> str:
