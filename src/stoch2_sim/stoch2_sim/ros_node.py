@@ -55,7 +55,7 @@ class GcPauses:
 
     A loop that keeps wall time must know how long the collector stopped it: a full
     collection walks every container object alive, and a policy node holds about 180 000
-    of them after importing rclpy and torch (about 45-115 ms a full pass measured here).
+    of them after importing rclpy and torch (110-160 ms a full pass, measured here).
     """
 
     def __init__(self):
