@@ -92,3 +92,41 @@ def test_until_fall_cuts_at_the_first_fallen_state():
         "time_s", "position", "velocity", "effort", "orientation", "base_position",
         "base_velocity")})
     assert not until_fall(head).fell and len(until_fall(head).time_s) == 2
+
+
+def test_lateral_overrides_reach_the_controller_and_the_rows(tmp_path, monkeypatch):
+    import stoch2_analysis.endurance as E
+
+    seen = []
+    real = E.run_trial
+
+    def spy(config, agent, seconds):
+        seen.append(agent.prior.lateral.config)
+        return real(config, agent, 0.2)
+
+    monkeypatch.setattr(E, "run_trial", spy)
+    row = E.trial("spine_speeds", 1.0, 0.2, 0, lateral={"ki_yaw_per_s": 0.3, "max_steer": 0.25})
+    assert seen[0].ki_yaw_per_s == 0.3 and seen[0].max_steer == 0.25
+    assert seen[0].kp_yaw > 0  # the released gains it did not name stay
+    assert row["lateral"] == {"ki_yaw_per_s": 0.3, "max_steer": 0.25}
+    assert "lateral" not in E.trial("spine_speeds", 1.0, 0.2, 0)  # no override: rows as before
+
+
+def test_a_bad_lateral_override_is_a_clear_error_before_any_run(tmp_path, capsys):
+    base = ["--speeds", "1.0", "--seconds", "1", "--trials", "1", "--workers", "1",
+            "--out", str(tmp_path)]
+    cases = [(["spine_speeds"], ["kp_pitch=1"], "unknown setting 'kp_pitch'"),
+             (["spine_speeds"], ["max_steer"], "NAME=VALUE"),
+             (["spine_speeds"], ["max_steer=wide"], "max_steer must be a number"),
+             (["spine_speeds"], ["max_steer=-1"], "max_steer must be > 0"),
+             (["scripted"], ["kp_yaw=0.5"], "'scripted' has no lateral stabiliser")]
+    for controllers, lateral, message in cases:
+        assert main(["--controllers", *controllers, "--lateral", *lateral, *base]) == 2
+        assert message in capsys.readouterr().err
+    assert main(["--controllers", "spine_speeds", "--lateral", "kp_yaw=0.5", "--graph",
+                 *base]) == 2
+    assert "in-process only" in capsys.readouterr().err
+    assert main(["--controllers", "spine_speeds", "--lateral", "kp_yaw=0.5",
+                 "--profile", "0:1.0", *base]) == 2
+    assert "not with --profile" in capsys.readouterr().err
+    assert not (tmp_path / "endurance.json").exists()  # nothing half-written

@@ -10,6 +10,10 @@ With `--graph` every trial runs through the node graph instead (lockstep, bags k
 OUT/graph/), several graphs at once on their own ROS domains; a trial's figures stop at
 its first fall, as in-process.
 
+`--lateral ki_yaw_per_s=0.3 max_steer=0.3` replaces gains of the lateral stabiliser in each
+loaded controller (in-process; the actors stay the released ones): a screen of a stabiliser
+setting without training. Its rows record the override.
+
 `--profile 0:0.5,15:1.0,30:1.5,45:2.0` drives each controller through a command profile
 instead (in-process; a speed schedule or a speed-conditioned policy follows it, a
 fixed-speed one ignores it): the command changes at each time [s], as `ros2 param set
@@ -32,26 +36,64 @@ from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_analysis.trace import Trace
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, make_controller
+from stoch2_policy.lateral import LateralConfig
 from stoch2_sim import robot as R
+
+LATERAL_SETTINGS = tuple(f.name for f in fields(LateralConfig) if f.name != "control_dt_s")
+"""The stabiliser settings --lateral may replace (its control period is the robot's)."""
+
+
+def parse_lateral(items: list[str]) -> dict[str, float]:
+    """`NAME=VALUE` items into overrides of LateralConfig; a clear error for anything else."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--lateral takes NAME=VALUE, got {item!r}")
+        if name not in LATERAL_SETTINGS:
+            raise ValueError(f"--lateral: unknown setting {name!r} "
+                             f"(one of {', '.join(LATERAL_SETTINGS)})")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            raise ValueError(f"--lateral {name} must be a number, got {value!r}") from None
+    return out
+
+
+def with_lateral(agent, controller: str, overrides: dict[str, float]):
+    """The agent with its lateral stabiliser's settings replaced (checked by LateralConfig)."""
+    lateral = getattr(getattr(agent, "prior", None), "lateral", None)
+    if lateral is None:
+        raise ValueError(f"--lateral: controller {controller!r} has no lateral stabiliser")
+    lateral.config = replace(lateral.config, **overrides)
+    return agent
 
 
 def trial(controller: str, v_des: float, seconds: float, seed: int,
-          graph_out: str = "") -> dict:
+          graph_out: str = "", lateral: dict[str, float] | None = None) -> dict:
     """One long trial on the robot the controller was trained for, in-process or (graph_out:
-    the run's folder) through the node graph: fell?, when, speed, yaw drift."""
+    the run's folder) through the node graph: fell?, when, speed, yaw drift.
+
+    lateral: overrides of the controller's lateral stabiliser (in-process only)."""
     config = EvalConfig.trained(controller, v_des=v_des, seconds=seconds, seed=seed)
     if graph_out:
+        if lateral:
+            raise ValueError("--lateral runs in-process only, not with --graph")
         from stoch2_analysis.demo import run_graph
 
         _, trace = run_graph(config, Path(graph_out), Path(TEMPLATE))
         trace = until_fall(trace)
     else:
-        trace = run_trial(config.sim_config(0), make_controller(controller, v_des), seconds)
+        agent = make_controller(controller, v_des)
+        if lateral:
+            agent = with_lateral(agent, controller, lateral)
+        trace = run_trial(config.sim_config(0), agent, seconds)
     metrics = summarize(trace)
-    return {"controller": controller, "v_des": v_des, "seed": seed, "seconds": seconds,
-            "fell": bool(trace.fell),
-            "seconds_run": round(float(trace.time_s[-1]), 2), "graph": bool(graph_out),
-            "mean_speed_mps": metrics["mean_speed_mps"], "yaw_drift_deg": metrics["yaw_drift_deg"]}
+    row = {"controller": controller, "v_des": v_des, "seed": seed, "seconds": seconds,
+           "fell": bool(trace.fell),
+           "seconds_run": round(float(trace.time_s[-1]), 2), "graph": bool(graph_out),
+           "mean_speed_mps": metrics["mean_speed_mps"], "yaw_drift_deg": metrics["yaw_drift_deg"]}
+    return {**row, "lateral": lateral} if lateral else row
 
 
 TEMPLATE = "config/demo.yaml"
@@ -131,19 +173,25 @@ def until_fall(trace: Trace) -> Trace:
 
 
 def run(controllers: list[str], speeds: list[float], seconds: float, trials: int,
-        workers: int, graph_dir: Path | None = None, first_seed: int = 0) -> list[dict]:
+        workers: int, graph_dir: Path | None = None, first_seed: int = 0,
+        lateral: dict[str, float] | None = None) -> list[dict]:
     """Every (controller, speed, seed) trial, seeds first_seed .. first_seed + trials - 1,
     spread over `workers` processes (graphs on their own ROS domains when `graph_dir` is
-    given)."""
+    given; lateral: stabiliser overrides, in-process)."""
     from tqdm import tqdm
 
     from stoch2_analysis.demo import graph_pool
 
-    jobs = [(c, v, seconds, s) for c in controllers for v in speeds
+    if lateral:
+        if graph_dir is not None:
+            raise ValueError("--lateral runs in-process only, not with --graph")
+        for c in controllers:  # refused before any trial runs
+            with_lateral(make_controller(c), c, lateral)
+    jobs = [(c, v, seconds, s, "", lateral) for c in controllers for v in speeds
             for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:
-        jobs = [(*job, str(graph_dir / Path(job[0]).stem / f"v{job[1]:g}" / f"trial{job[3]}"))
-                for job in jobs]
+        jobs = [(c, v, t, s, str(graph_dir / Path(c).stem / f"v{v:g}" / f"trial{s}"))
+                for c, v, t, s, _, _ in jobs]
     pool = graph_pool(workers) if graph_dir else ProcessPoolExecutor(max_workers=workers)
     with pool:
         futures = [pool.submit(trial, *job) for job in jobs]
@@ -184,14 +232,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("runs/endurance"))
     ap.add_argument("--graph", action="store_true",
                     help="through the node graph (bags under OUT/graph/), not in-process")
+    ap.add_argument("--lateral", nargs="+", default=[], metavar="NAME=VALUE",
+                    help="replace lateral stabiliser settings of every controller (in-process): "
+                    + ", ".join(LATERAL_SETTINGS))
     ap.add_argument("--profile", default="",
                     help="a command profile TIME:SPEED,... instead of fixed speeds (in-process)")
     a = ap.parse_args(argv)
+    if a.profile and a.lateral:
+        print("error: --lateral runs with fixed speeds, not with --profile", file=sys.stderr)
+        return 2
     if a.profile:
         return _run_profile(a)
     try:
         results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers,
-                      a.out / "graph" if a.graph else None, a.first_seed)
+                      a.out / "graph" if a.graph else None, a.first_seed,
+                      parse_lateral(a.lateral))
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
