@@ -145,3 +145,14 @@ def test_a_rates_policy_trains_exports_and_runs_alone_and_in_a_mixed_schedule(tm
         for k in range(5):  # the same actions as the entry alone, rates or not
             obs = _obs(pitch=0.02 * k, roll=0.01 * k)
             assert schedule.act(obs, k * DT) == pytest.approx(alone.act(obs, k * DT))
+
+
+def test_a_rhythm_and_a_stabiliser_on_two_control_periods_are_refused():
+    from stoch2_policy.lateral import LateralConfig
+
+    meta = Prior("rhythm", 0.5, BoundGait(), lateral=LateralConfig(kp_yaw=0.6)).metadata()
+    assert meta["lateral"]["control_dt_s"] == meta["generator"]["control_dt_s"]
+    assert Prior.from_metadata(meta).lateral is not None  # one period: loads
+    bad = {**meta, "lateral": {**meta["lateral"], "control_dt_s": 0.005}}
+    with pytest.raises(ValueError, match="lateral.control_dt_s is 0.005, but generator"):
+        Prior.from_metadata(bad)

@@ -60,6 +60,11 @@ class Prior:
         if not isinstance(rates, bool):
             raise ValueError(f"rates must be true or false, got {rates!r}")
         self.rates = rates
+        if (self.rhythm and self.lateral
+                and self.rhythm.config.control_dt_s != self.lateral.config.control_dt_s):
+            raise ValueError(f"lateral.control_dt_s is {self.lateral.config.control_dt_s!r}, "
+                             f"but generator.control_dt_s is "
+                             f"{self.rhythm.config.control_dt_s!r}: one prior, one control period")
         clocked = self.rhythm or self.lateral  # a part that records its own control period
         if clocked is not None:  # the rates use it: one copy of the period in the file
             if rates_dt_s is not None and rates_dt_s != clocked.config.control_dt_s:
