@@ -36,7 +36,7 @@ DEFAULT_CONTROLLER = "spine"
 def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict:
     """The bring-up's ros__parameters, complete: SimConfig's and SimNodeSettings' defaults,
     then what the template names, then the evaluation's own settings (spine, seed, start
-    noise, duration, and the spine torque limit where it names one), so an edit of the
+    noise, duration, the spine torque limit and pushes where it names them), so an edit of the
     template's physics shows in the run."""
     params = yaml.safe_load(template.read_text())
     for node in ("sim_node", "policy_node", "recorder_node"):
@@ -47,6 +47,8 @@ def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict
                start_noise_rad=trial.start_noise_rad, duration_s=float(seconds))
     if config.spine_torque_limit_nm is not None:  # else the template's
         sim["spine_torque_limit_nm"] = config.spine_torque_limit_nm
+    if trial.pushes:  # else the template's
+        sim.update(push_interval_s=trial.push_interval_s, push_speed_mps=trial.push_speed_mps)
     params["sim_node"]["ros__parameters"] = I.to_parameters(*I.from_parameters(sim))
     params["policy_node"]["ros__parameters"].update(controller=config.controller,
                                                     spine_mode=config.spine,

@@ -14,6 +14,10 @@ its first fall, as in-process.
 loaded controller (in-process; the actors stay the released ones): a screen of a stabiliser
 setting without training. Its rows record the override.
 
+`--push-interval 4 --push-speed 0.3` pushes the body in every trial (SimConfig's pushes: a
+horizontal velocity change of 0.3 m/s in a random heading, 2-6 s apart, drawn from the
+trial's seed on a stream of its own, so the starts are those of the runs without pushes).
+
 `--profile 0:0.5,15:1.0,30:1.5,45:2.0` drives each controller through a command profile
 instead (in-process; a speed schedule or a speed-conditioned policy follows it, a
 fixed-speed one ignores it): the command changes at each time [s], as `ros2 param set
@@ -38,6 +42,7 @@ from stoch2_analysis.trace import Trace
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, make_controller
 from stoch2_policy.lateral import LateralConfig
 from stoch2_sim import robot as R
+from stoch2_sim.config import SimConfig
 
 LATERAL_SETTINGS = tuple(f.name for f in fields(LateralConfig) if f.name != "control_dt_s")
 """The stabiliser settings --lateral may replace (its control period is the robot's)."""
@@ -70,12 +75,15 @@ def with_lateral(agent, controller: str, overrides: dict[str, float]):
 
 
 def trial(controller: str, v_des: float, seconds: float, seed: int,
-          graph_out: str = "", lateral: dict[str, float] | None = None) -> dict:
+          graph_out: str = "", lateral: dict[str, float] | None = None,
+          push: tuple[float, float] = (0.0, 0.0)) -> dict:
     """One long trial on the robot the controller was trained for, in-process or (graph_out:
     the run's folder) through the node graph: fell?, when, speed, yaw drift.
 
-    lateral: overrides of the controller's lateral stabiliser (in-process only)."""
-    config = EvalConfig.trained(controller, v_des=v_des, seconds=seconds, seed=seed)
+    lateral: overrides of the controller's lateral stabiliser (in-process only).
+    push: (mean interval [s], speed change [m/s]) of pushes on the body (SimConfig's)."""
+    config = EvalConfig.trained(controller, v_des=v_des, seconds=seconds, seed=seed,
+                                push_interval_s=push[0], push_speed_mps=push[1])
     if graph_out:
         if lateral:
             raise ValueError("--lateral runs in-process only, not with --graph")
@@ -93,6 +101,8 @@ def trial(controller: str, v_des: float, seconds: float, seed: int,
            "fell": bool(trace.fell),
            "seconds_run": round(float(trace.time_s[-1]), 2), "graph": bool(graph_out),
            "mean_speed_mps": metrics["mean_speed_mps"], "yaw_drift_deg": metrics["yaw_drift_deg"]}
+    if config.sim_config(0).pushes:
+        row.update(push_interval_s=push[0], push_speed_mps=push[1])
     return {**row, "lateral": lateral} if lateral else row
 
 
@@ -174,10 +184,11 @@ def until_fall(trace: Trace) -> Trace:
 
 def run(controllers: list[str], speeds: list[float], seconds: float, trials: int,
         workers: int, graph_dir: Path | None = None, first_seed: int = 0,
-        lateral: dict[str, float] | None = None) -> list[dict]:
+        lateral: dict[str, float] | None = None,
+        push: tuple[float, float] = (0.0, 0.0)) -> list[dict]:
     """Every (controller, speed, seed) trial, seeds first_seed .. first_seed + trials - 1,
     spread over `workers` processes (graphs on their own ROS domains when `graph_dir` is
-    given; lateral: stabiliser overrides, in-process)."""
+    given; lateral: stabiliser overrides, in-process; push: as in `trial`)."""
     from tqdm import tqdm
 
     from stoch2_analysis.demo import graph_pool
@@ -187,11 +198,12 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
             raise ValueError("--lateral runs in-process only, not with --graph")
         for c in controllers:  # refused before any trial runs
             with_lateral(make_controller(c), c, lateral)
-    jobs = [(c, v, seconds, s, "", lateral) for c in controllers for v in speeds
+    SimConfig(push_interval_s=push[0], push_speed_mps=push[1])  # refused before any trial
+    jobs = [(c, v, seconds, s, "", lateral, push) for c in controllers for v in speeds
             for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:
-        jobs = [(c, v, t, s, str(graph_dir / Path(c).stem / f"v{v:g}" / f"trial{s}"))
-                for c, v, t, s, _, _ in jobs]
+        jobs = [(c, v, t, s, str(graph_dir / Path(c).stem / f"v{v:g}" / f"trial{s}"), None, p)
+                for c, v, t, s, _, _, p in jobs]
     pool = graph_pool(workers) if graph_dir else ProcessPoolExecutor(max_workers=workers)
     with pool:
         futures = [pool.submit(trial, *job) for job in jobs]
@@ -213,8 +225,15 @@ def table(results: list[dict], seconds: float) -> list[str]:
         rows.append(f"| {controller} | {v:g} | {len(falls)}/{len(group)} | "
                     f"{min(falls) if falls else '–'} | {speed.mean():.2f} ± {speed.std():.2f} | "
                     f"{yaw.mean():.1f} ± {yaw.std():.1f} ({np.abs(yaw).max():.1f}) | "
-                    f"{'graph' if group[0].get('graph') else 'in-process'} |")
+                    f"{'graph' if group[0].get('graph') else 'in-process'}{_pushes(group[0])} |")
     return rows
+
+
+def _pushes(row: dict) -> str:
+    """', pushes V m/s every S s' for a row of runs with pushes, else ''."""
+    if not row.get("push_speed_mps"):
+        return ""
+    return f", pushes {row['push_speed_mps']:g} m/s every {row['push_interval_s']:g} s"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -235,18 +254,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lateral", nargs="+", default=[], metavar="NAME=VALUE",
                     help="replace lateral stabiliser settings of every controller (in-process): "
                     + ", ".join(LATERAL_SETTINGS))
+    ap.add_argument("--push-interval", type=float, default=0.0, metavar="S",
+                    help="push the body every S s on average (0.5-1.5 x S apart; 0: no pushes)")
+    ap.add_argument("--push-speed", type=float, default=0.0, metavar="MPS",
+                    help="each push changes the body's horizontal velocity by MPS, random heading")
     ap.add_argument("--profile", default="",
                     help="a command profile TIME:SPEED,... instead of fixed speeds (in-process)")
     a = ap.parse_args(argv)
-    if a.profile and a.lateral:
-        print("error: --lateral runs with fixed speeds, not with --profile", file=sys.stderr)
+    if a.profile and (a.lateral or a.push_interval or a.push_speed):
+        print("error: --lateral and pushes run with fixed speeds, not with --profile",
+              file=sys.stderr)
         return 2
     if a.profile:
         return _run_profile(a)
     try:
         results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers,
                       a.out / "graph" if a.graph else None, a.first_seed,
-                      parse_lateral(a.lateral))
+                      parse_lateral(a.lateral), (a.push_interval, a.push_speed))
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

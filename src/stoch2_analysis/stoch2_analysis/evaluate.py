@@ -34,13 +34,16 @@ class EvalConfig:
     start_noise_rad: float = 0.01  # [rad] start-pitch noise so that trials differ
     spine_torque_limit_nm: float | None = None  # [N m] the spine motors' (None: SimConfig's,
     #                                            or the graph template's)
+    push_interval_s: float = 0.0  # [s] mean time between pushes on the body (0: none)
+    push_speed_mps: float = 0.0  # [m/s] horizontal velocity change of each push
 
     def sim_config(self, trial: int = 0) -> SimConfig:
         """The simulator settings of trial `trial`."""
         limit = ({} if self.spine_torque_limit_nm is None
                  else {"spine_torque_limit_nm": self.spine_torque_limit_nm})
         return SimConfig(spine_mode=self.spine, seed=self.seed + trial,
-                         start_noise_rad=self.start_noise_rad, **limit)
+                         start_noise_rad=self.start_noise_rad, push_interval_s=self.push_interval_s,
+                         push_speed_mps=self.push_speed_mps, **limit)
 
     @classmethod
     def trained(cls, controller: str, **settings) -> EvalConfig:

@@ -78,6 +78,8 @@ class EnvConfig:
     #                                                |pitch| (default: the fall criterion)
     terminate_roll_deg: float = R.FALL_ROLL_DEG  # [deg] and past this |roll|
     observe_rates: bool = False  # the policy also takes the body's roll, pitch and yaw rates
+    push_interval_s: float = 0.0  # [s] mean time between pushes on the body (SimConfig's; 0: none)
+    push_speed_mps: float = 0.0  # [m/s] horizontal velocity change of each push
     #                              (not the study's; observation.RATE_NAMES)
 
     def __post_init__(self):
@@ -180,7 +182,9 @@ class Stoch2BoundEnv(gym.Env):
     def _sim_config(self, seed: int) -> SimConfig:
         cfg = SimConfig(spine_mode=self.config.spine, seed=seed,
                         start_noise_rad=self.config.start_noise_rad,
-                        spine_torque_limit_nm=self.config.spine_torque_limit_nm)
+                        spine_torque_limit_nm=self.config.spine_torque_limit_nm,
+                        push_interval_s=self.config.push_interval_s,
+                        push_speed_mps=self.config.push_speed_mps)
         if self.config.randomize:
             rng = np.random.default_rng(seed)
             cfg = SimConfig(**{**asdict(cfg), "friction": float(rng.uniform(0.55, 0.8)),

@@ -53,6 +53,8 @@ class SimConfig:
     start_height_m: float = 0.27  # [m] spine-link height at reset
     start_noise_rad: float = 0.0  # [rad] uniform noise on the start pitch (0: exact)
     closure_max_force_n: float = 200.0  # [N] loop-closure constraint strength
+    push_interval_s: float = 0.0  # [s] mean time between pushes on the body (0: none)
+    push_speed_mps: float = 0.0  # [m/s] horizontal velocity change of a push (random heading)
     gui: bool = False  # open PyBullet's window (only when no client is injected)
     urdf: str = ""  # URDF path; empty: the installed / source-tree urdf/stoch2.urdf
 
@@ -61,6 +63,10 @@ class SimConfig:
         if self.physics_dt_s <= 0 or self.control_dt_s <= 0:
             raise ValueError(f"physics_dt_s and control_dt_s must be > 0, got "
                              f"{self.physics_dt_s} and {self.control_dt_s}")
+        for name in ("push_interval_s", "push_speed_mps"):
+            value = getattr(self, name)
+            if not (is_real(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         if abs(self.substeps * self.physics_dt_s - self.control_dt_s) > 1e-9:
             raise ValueError(f"control_dt_s {self.control_dt_s} must be a whole multiple of "
                              f"physics_dt_s {self.physics_dt_s}")
@@ -69,6 +75,11 @@ class SimConfig:
     def substeps(self) -> int:
         """Physics steps per control step."""
         return max(1, round(self.control_dt_s / self.physics_dt_s))
+
+    @property
+    def pushes(self) -> bool:
+        """Whether the simulator pushes the body (both push settings > 0)."""
+        return self.push_interval_s > 0 and self.push_speed_mps > 0
 
     @property
     def control_dt_ns(self) -> int:

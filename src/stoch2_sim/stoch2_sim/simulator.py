@@ -9,6 +9,7 @@ ground-truth base pose and twist, and foot contacts. No rclpy here.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import sys
 from pathlib import Path
@@ -53,6 +54,15 @@ class _CachedClient:
         return value
 
 
+PUSH_STREAM = 0x5055534
+"""Second key of the pushes' random stream: the start pose draws from the seed alone, so
+switching pushes on leaves every start as it was."""
+
+
+def _push_rng(seed: int) -> np.random.Generator:
+    return np.random.default_rng([int(seed), PUSH_STREAM])
+
+
 class Simulator:
     """PyBullet Stoch 2 with closed five-bar legs and a PD motor loop at physics rate."""
 
@@ -66,6 +76,9 @@ class Simulator:
         self.p = _CachedClient(client)
         self.clamp_count = 0
         self._rng = np.random.default_rng(config.seed)
+        self._push_rng = _push_rng(config.seed)
+        self.pushes: list[tuple[float, float, float]] = []
+        """(time [s], dvx, dvy [m/s], world frame) of every push since the last reset."""
         self._load()
         self.reset()
 
@@ -134,6 +147,7 @@ class Simulator:
         p = self.p
         if seed is not None:
             self._rng = np.random.default_rng(seed)
+            self._push_rng = _push_rng(seed)
         pitch = self._rng.uniform(-1, 1) * self.config.start_noise_rad
         quat = p.getQuaternionFromEuler([0, pitch, 0])
         p.resetBasePositionAndOrientation(self.body, [0, 0, self.config.start_height_m], quat)
@@ -149,6 +163,8 @@ class Simulator:
                                         forces=[self.config.rigid_spine_hold_nm] * 2)
         self.steps = 0
         self.time_s = 0.0
+        self.pushes = []
+        self._next_push_s = self._push_interval() if self.config.pushes else math.inf
         self._effort = np.zeros(R.NUM_MOTORS)
         self._prev_lin_vel = np.zeros(3)
         self._hold = np.zeros(R.NUM_MOTORS)
@@ -171,6 +187,8 @@ class Simulator:
         limit, dt = self._limit, self.config.physics_dt_s
         energy = work = 0.0
         tau = np.zeros(len(ids))
+        if self.time_s >= self._next_push_s:
+            self._push()
         for _ in range(self.config.substeps):
             js = p.getJointStates(body, ids)
             q = np.array([s[0] for s in js])
@@ -186,6 +204,20 @@ class Simulator:
         self.time_s = stamp_seconds(self.steps * self.config.control_dt_ns)
         self.state = self._measure(energy, work, n_clamped)
         return self.state
+
+    def _push_interval(self) -> float:
+        """Time to the next push: uniform in [0.5, 1.5] x push_interval_s."""
+        return self.config.push_interval_s * float(self._push_rng.uniform(0.5, 1.5))
+
+    def _push(self) -> None:
+        """Change the body's horizontal velocity by push_speed_mps in a random heading, as a
+        shove would (the legs move with the body; the IMU reads the jump as an acceleration)."""
+        heading = float(self._push_rng.uniform(0.0, 2.0 * math.pi))
+        dv = self.config.push_speed_mps * np.array([math.cos(heading), math.sin(heading), 0.0])
+        lin, ang = self.p.getBaseVelocity(self.body)
+        self.p.resetBaseVelocity(self.body, list(np.array(lin) + dv), list(ang))
+        self.pushes.append((self.time_s, float(dv[0]), float(dv[1])))
+        self._next_push_s = self.time_s + self._push_interval()
 
     def _measure(self, energy: float, work: float, n_clamped: int) -> SimState:
         p = self.p
