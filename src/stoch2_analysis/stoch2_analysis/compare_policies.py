@@ -5,6 +5,10 @@
         --spine runs/a/policy_best.pt runs/b/policy_best.pt ... --rigid ... --out DIR
 
 Writes DIR/trials.json (every trial's metrics, with the policy it ran) and DIR/compare.md.
+Beside the study's claims it gives the share of trials that fall, spine minus rigid, with
+its interval ("spine lower", "spine higher" or "not resolved": the study says nothing on
+falls). `--push-interval S --push-speed V` runs every trial with pushes on the body
+(SimConfig's pushes), for a comparison of how each model takes a shove.
 """
 
 from __future__ import annotations
@@ -16,11 +20,14 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import numpy as np
+
 from stoch2_analysis.evaluate import EvalConfig, labels_of, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_analysis.uncertainty import RIGID, SPINE, Claim, bootstrap_claims
 from stoch2_analysis.uncertainty import mean_standing as _mean
 from stoch2_policy.controllers import make_controller
+from stoch2_sim.config import SimConfig
 
 STATS = (
     Claim("cot_ratio_rigid_to_spine", 2.0, 1.0, "", "rigid CoT / spine CoT"),
@@ -30,10 +37,27 @@ STATS = (
     Claim("speed_gain_mps", 0.3, 0.0, "m/s", "speed reached, spine minus rigid"),
 )
 
+REPORTED = (
+    Claim("fall_share_change", float("nan"), 0.0, "",
+          "share of trials that fall, spine minus rigid (the study gives none)"),
+)
+"""Quantities the study makes no claim on: an interval, and whether it excludes 0."""
 
-def trial(policy: str, spine: str, v_des: float, seconds: float, seed: int) -> dict:
-    """One trial's metrics, labelled with its policy."""
-    config = EvalConfig.trained(policy, v_des=v_des, seconds=seconds, seed=seed)
+
+def difference_verdict(low: float, high: float) -> str:
+    """'spine lower' / 'spine higher' when the interval excludes 0, else 'not resolved'."""
+    if low > 0:
+        return "spine higher"
+    if high < 0:
+        return "spine lower"
+    return "not resolved"
+
+
+def trial(policy: str, spine: str, v_des: float, seconds: float, seed: int,
+          push: tuple[float, float] = (0.0, 0.0)) -> dict:
+    """One trial's metrics, labelled with its policy (push: interval [s], speed [m/s])."""
+    config = EvalConfig.trained(policy, v_des=v_des, seconds=seconds, seed=seed,
+                                push_interval_s=push[0], push_speed_mps=push[1])
     if config.spine != spine:
         raise ValueError(f"policy {policy} was trained with spine {config.spine!r}, "
                          f"compared as {spine!r}")
@@ -52,18 +76,29 @@ def statistics(sample: dict) -> dict[str, float]:
     return {"cot_ratio_rigid_to_spine": _mean(r, "cot") / _mean(s, "cot"),
             "stride_gain_percent": change("stride_length_m"),
             "frequency_change_percent": change("stride_frequency_hz"),
-            "speed_gain_mps": _mean(s, "mean_speed_mps") - _mean(r, "mean_speed_mps")}
+            "speed_gain_mps": _mean(s, "mean_speed_mps") - _mean(r, "mean_speed_mps"),
+            "fall_share_change": _fall_share(s) - _fall_share(r)}
+
+
+def _fall_share(trials: list[dict]) -> float:
+    return float(np.mean([bool(t["fell"]) for t in trials])) if trials else np.nan
 
 
 def bootstrap(results: dict, replicates: int = 2000, seed: int = 0) -> dict[str, dict]:
-    """Point value, 95 % interval and verdict of each of STATS."""
-    return bootstrap_claims(results, statistics, STATS, replicates, seed)
+    """Point value, 95 % interval and verdict of each of STATS and REPORTED."""
+    out = bootstrap_claims(results, statistics, STATS + REPORTED, replicates, seed)
+    for claim in REPORTED:
+        entry = out[claim.name]
+        entry["verdict"] = difference_verdict(entry["low"], entry["high"])
+        entry["study"] = None
+    return out
 
 
 def run(policies: dict[str, list[str]], v_des: float, seconds: float, trials: int,
-        workers: int) -> dict:
+        workers: int, push: tuple[float, float] = (0.0, 0.0)) -> dict:
     """{model: {v_des: {"trials": [...]}}} over every policy and trial seed."""
-    jobs = [(p, model, v_des, seconds, k) for model, files in policies.items()
+    SimConfig(push_interval_s=push[0], push_speed_mps=push[1])  # refused before any trial
+    jobs = [(p, model, v_des, seconds, k, push) for model, files in policies.items()
             for p in files for k in range(trials)]
     with ProcessPoolExecutor(max_workers=workers) as pool:
         done = list(pool.map(trial, *zip(*jobs, strict=True)))
@@ -101,11 +136,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--push-interval", type=float, default=0.0, metavar="S",
+                    help="push the body every S s on average in every trial (0: no pushes)")
+    ap.add_argument("--push-speed", type=float, default=0.0, metavar="MPS",
+                    help="each push changes the body's horizontal velocity by MPS")
     ap.add_argument("--out", type=Path, required=True)
     a = ap.parse_args(argv)
     try:
         results = run({SPINE: a.spine, RIGID: a.rigid}, a.v_des, a.seconds, a.trials,
-                      a.workers)
+                      a.workers, (a.push_interval, a.push_speed))
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
