@@ -253,3 +253,20 @@ def test_pick_policy_without_a_clean_check_is_a_clear_error(tmp_path):
     (tmp_path / "checks" / "u2.pt").write_bytes(b"")
     with pytest.raises(ValueError, match="no periodic check without a fall"):
         pick(tmp_path, PickConfig())
+
+
+def test_provenance_names_a_parent_file_inside_the_clone_by_its_relative_path(tmp_path,
+                                                                             monkeypatch):
+    from stoch2_policy.runner import portable_path
+
+    monkeypatch.chdir(tmp_path)
+    inside = tmp_path / "docs" / "a.pt"
+    assert portable_path(str(inside)) == "docs/a.pt"
+    assert portable_path("/elsewhere/b.pt") == "/elsewhere/b.pt"  # outside: as given
+    assert portable_path("spine") == "spine" and portable_path("") == ""
+    parent = tmp_path / "parent.pt"
+    parent.write_bytes(_released("rigid").read_bytes())
+    provenance = train(_tiny(tmp_path / "run", spine="rigid", init_from=str(parent),
+                             critic_warmup=1, eval_every=0), tmp_path / "run")
+    assert provenance["init_from"]["policy"] == "parent.pt"
+    assert provenance["train_config"]["init_from"] == "parent.pt"

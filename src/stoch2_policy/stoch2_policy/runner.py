@@ -283,8 +283,10 @@ class Runner:
                "machine": platform.processor() or platform.machine(),
                "first_reached_v_des": json.loads(progress["first_target"] or "null"),
                "interrupted": interrupted}
+        out["train_config"]["init_from"] = portable_path(cfg.init_from)
         if progress["init_from"]:
-            out["init_from"] = json.loads(progress["init_from"])
+            record = json.loads(progress["init_from"])
+            out["init_from"] = {**record, "policy": portable_path(record["policy"])}
         return out
 
     def finish(self, interrupted: bool) -> dict:
@@ -331,6 +333,18 @@ def _stop_requests() -> list[int]:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, handler)
     return caught
+
+
+def portable_path(path: str) -> str:
+    """A file under the working directory (the clone a run trains in) as a path relative to
+    it, so that provenance reads the same on every clone; anything else as given. A sweep
+    hands its runs absolute paths, which its workers need, not its records."""
+    if not path or not Path(path).is_absolute():
+        return path
+    try:
+        return str(Path(path).relative_to(Path.cwd()))
+    except ValueError:
+        return path
 
 
 def _init_record(name: str, meta: dict) -> dict:
