@@ -240,10 +240,12 @@ def _pingpong(count: int = 3000) -> float:
     return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
 
 
-def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None) -> dict:
+def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None,
+               cpus: tuple = ()) -> dict:
     """Sim, policy (scripted) and recorder for `seconds`; the nodes' stats and the bag.
 
-    sim: extra sim_node parameters (e.g. the control and physics periods)."""
+    sim: extra sim_node parameters (e.g. the control and physics periods); cpus: the
+    bring-up's CPU pinning."""
     from stoch2_analysis.bag_reader import read_raw
     from stoch2_analysis.demo import run_graph
     from stoch2_analysis.evaluate import EvalConfig
@@ -254,7 +256,7 @@ def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None)
                               "rt_priority": priority, **(sim or {})},
                  "policy_node": {"stats_file": str(folder / "policy_stats.json"),
                                  "rt_priority": priority}}
-    run_graph(EvalConfig(seconds=seconds), folder, Path("config/demo.yaml"), overrides)
+    run_graph(EvalConfig(seconds=seconds), folder, Path("config/demo.yaml"), overrides, cpus)
     sim = json.loads((folder / "sim_stats.json").read_text())
     published = sim["published"] + json.loads((folder / "policy_stats.json").read_text())[
         "published"]
@@ -267,6 +269,15 @@ RT_PRIORITY = 50
 as a robot's driver and controller run (ros2_control's default is 50); a node refused
 it logs a warning and runs normally. Lockstep runs at normal priority, as its bound's
 parts (ping-pong, the sim section) are measured."""
+
+def pinned_cpus() -> tuple:
+    """The lockstep graph pinned as a robot's stack would pin it: the driver alone on one
+    CPU, the policy and the recorder on another (() with fewer than 2 CPUs)."""
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) < 2:
+        return ()
+    return (("sim", (cpus[0],)), ("policy", (cpus[1],)), ("recorder", (cpus[1],)))
+
 
 REALTIME_RATES_HZ = (100, 200, 500)
 """Control rates of the realtime runs: those motor drivers of legged robots run at."""
@@ -315,6 +326,8 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
     folder = Path(tempfile.mkdtemp(prefix="stoch2-bench-"))
     pingpong = _pingpong()
     lockstep = _graph_run("lockstep", lockstep_s, folder / "lockstep")
+    pinned = (_graph_run("lockstep", lockstep_s, folder / "lockstep_pinned", cpus=pinned_cpus())
+              if pinned_cpus() else None)
     rates: dict = {}
     for hz in REALTIME_RATES_HZ:
         figures, run = _realtime_figures(hz, realtime_s if hz == 100 else other_rates_s,
@@ -329,6 +342,9 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
         "graph.pingpong_per_s": round(pingpong, 1),
         "graph.lockstep_steps_per_s": round(lockstep["sim"]["steps_per_s"], 1),
         **_in_run_bound(pingpong, lockstep["sim"]),
+        **({"graph.lockstep_pinned_steps_per_s": round(pinned["sim"]["steps_per_s"], 1),
+            "graph.lockstep_pinned_sim_step_ms": round(pinned["sim"]["sim_step_ms_mean"], 3)}
+           if pinned else {}),
         "graph.realtime_on_time_fraction": rates["graph.realtime_100hz_on_time_fraction"],
         "graph.latency_ms_p50": rates["graph.realtime_100hz_latency_ms_p50"],
         "graph.latency_ms_p99": rates["graph.realtime_100hz_latency_ms_p99"],
@@ -348,6 +364,9 @@ def derived(results: dict) -> dict:
                        + 1.0 / results["sim.control_steps_per_s"])
         out["graph.lockstep_bound_steps_per_s"] = round(bound, 1)
         out["graph.lockstep_over_bound"] = round(results["graph.lockstep_steps_per_s"] / bound, 3)
+        if "graph.lockstep_pinned_steps_per_s" in results:
+            out["graph.lockstep_pinned_over_bound"] = round(
+                results["graph.lockstep_pinned_steps_per_s"] / bound, 3)
     return out
 
 

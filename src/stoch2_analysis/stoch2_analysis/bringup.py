@@ -3,6 +3,9 @@
     python -m stoch2_analysis.bringup --config config/demo.yaml --duration 10 \
         --out runs/latest/bag
 
+`--cpus sim=0 policy=1 recorder=1` pins each node's process to CPUs, as `taskset -c` or a
+launch file's prefix would on a robot.
+
 Runs for `duration` seconds of sim time (the sim node exits then) or until Ctrl-C, then
 stops sim and policy (SIGINT, SIGTERM after a timeout) and the recorder last, so that it
 finalises the bag with everything the others published. DDS stays on this machine
@@ -38,6 +41,45 @@ class BringupConfig:
     log_dir: str = ""  # each node's output goes to <log_dir>/<node>.log; empty: inherited
     wall_limit_s: float = 0.0  # [s] wall-clock limit on the whole run (0: none)
     recorder_nice: int = 5  # the recorder yields the CPU to the control loop (0: same)
+    cpus: tuple[tuple[str, tuple[int, ...]], ...] = ()  # (node, CPUs) to pin it to, as
+    #                                                   `taskset -c` would; absent: any CPU
+
+
+def parse_cpus(items: list[str]) -> tuple[tuple[str, tuple[int, ...]], ...]:
+    """['sim=0', 'policy=1,2'] -> BringupConfig.cpus; a clear error naming a node this
+    bring-up does not start or a CPU this process may not run on."""
+    allowed = os.sched_getaffinity(0)
+    names = [name for name, _ in NODES]
+    out = []
+    for item in items:
+        node, sep, cpus = item.partition("=")
+        if not sep or node not in names:
+            raise ValueError(f"--cpus takes NODE=CPU[,CPU...] with NODE one of {names}, "
+                             f"got {item!r}")
+        try:
+            ids = tuple(sorted({int(c) for c in cpus.split(",")}))
+        except ValueError:
+            raise ValueError(f"--cpus {node}: CPUs must be integers, got {cpus!r}") from None
+        bad = [c for c in ids if c not in allowed]
+        if bad:
+            raise ValueError(f"--cpus {node}: CPU {bad[0]} is not one this machine lets us use "
+                             f"({sorted(allowed)})")
+        out.append((node, ids))
+    return tuple(out)
+
+
+def _child_setup(nice: int, cpus: tuple[int, ...]):
+    """What a node's process does before it starts: its nice level and CPU set (every
+    thread it creates, DDS ones included, inherits both)."""
+    if not (nice or cpus):
+        return None
+
+    def setup() -> None:
+        if nice:
+            os.nice(nice)
+        if cpus:
+            os.sched_setaffinity(0, cpus)
+    return setup
 
 
 def child_env(base: dict | None = None) -> dict:
@@ -87,10 +129,11 @@ def _start(config: BringupConfig, env: dict) -> dict[str, subprocess.Popen]:
             Path(config.log_dir).mkdir(parents=True, exist_ok=True)
             out = open(Path(config.log_dir) / f"{name}.log", "w")  # noqa: SIM115
         nice = config.recorder_nice if name == "recorder" else 0
+        cpus = dict(config.cpus).get(name, ())
         procs[name] = subprocess.Popen(node_command(module, config), env=env, stdout=out,
                                        stderr=subprocess.STDOUT if out else None,
                                        start_new_session=True,
-                                       preexec_fn=(lambda n=nice: os.nice(n)) if nice else None)
+                                       preexec_fn=_child_setup(nice, cpus))
     return procs
 
 
@@ -143,9 +186,15 @@ def parse_args(argv: list[str] | None = None) -> BringupConfig:
     ap.add_argument("--duration", type=float, default=10.0, help="sim seconds (0: until ^C)")
     ap.add_argument("--out", default="runs/latest/bag")
     ap.add_argument("--log-dir", default="", help="write each node's output to a file here")
+    ap.add_argument("--cpus", nargs="+", default=[], metavar="NODE=CPUS",
+                    help="pin nodes to CPUs, e.g. sim=0 policy=1 recorder=1")
     args = ap.parse_args(argv)
+    try:
+        cpus = parse_cpus(args.cpus)
+    except ValueError as exc:
+        ap.error(str(exc))
     return BringupConfig(config=args.config, out=args.out, duration_s=args.duration,
-                         log_dir=args.log_dir)
+                         log_dir=args.log_dir, cpus=cpus)
 
 
 def main(argv: list[str] | None = None) -> int:

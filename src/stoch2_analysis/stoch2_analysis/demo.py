@@ -57,10 +57,12 @@ def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict
 
 
 def run_graph(config: EvalConfig, out: Path, template: Path,
-              node_overrides: dict | None = None) -> tuple[dict, Trace]:
+              node_overrides: dict | None = None,
+              cpus: tuple[tuple[str, tuple[int, ...]], ...] = ()) -> tuple[dict, Trace]:
     """Bring the graph up with `config`'s settings, record out/bag, summarise the bag.
 
     node_overrides: extra ros__parameters per node name (e.g. the sim's mode).
+    cpus: the bring-up's CPU pinning (bringup.BringupConfig.cpus).
     """
     out.mkdir(parents=True, exist_ok=True)
     params = graph_parameters(config, template, config.seconds)
@@ -71,7 +73,7 @@ def run_graph(config: EvalConfig, out: Path, template: Path,
     bag = out / "bag"
     codes = bringup.run(bringup.BringupConfig(config=str(params_path), out=str(bag),
                                               duration_s=config.seconds,
-                                              log_dir=str(out / "logs")))
+                                              log_dir=str(out / "logs"), cpus=cpus))
     if any(codes.values()):
         raise RuntimeError(f"a node failed: exit codes {codes}; logs in {out / 'logs'}")
     shutil.copy(params_path, bag / SETTINGS_FILE)
