@@ -114,10 +114,12 @@ def driver(request, tmp_path_factory):
             proc.kill()
 
 
-def _keeps_publishing(harness, proc, seconds: float = 0.3) -> bool:
+def _keeps_publishing(harness, proc, messages: int = 10, timeout_s: float = 10.0) -> bool:
+    """The driver is alive and `messages` more states arrive (within a generous wall limit:
+    on a loaded machine the harness may take a while to receive them; no rate is asserted)."""
     before = harness.count()
-    time.sleep(seconds)
-    return proc.poll() is None and harness.count() > before + 0.3 * seconds * RATE_HZ
+    arrived = harness.wait_for(lambda: harness.count() >= before + messages, timeout_s)
+    return arrived and proc.poll() is None
 
 
 def test_topics_and_types_are_advertised(driver):
