@@ -9,6 +9,7 @@ import pytest
 from stoch2_analysis.endurance import main as endurance
 from stoch2_policy.env import Stoch2BoundEnv
 from stoch2_sim import robot as R
+from stoch2_sim.geometry import quat_to_matrix
 from stoch2_sim.simulator import SimConfig, Simulator
 
 HOME = np.zeros(R.NUM_MOTORS)
@@ -38,11 +39,7 @@ def test_pushes_change_the_body_velocity_by_the_set_speed_at_random_times():
 
 def _world(state) -> np.ndarray:
     """Base velocity in the world frame from the state's body-frame one."""
-    x, y, z, w = state.imu_orientation
-    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    return rot @ state.base_linear_velocity
+    return quat_to_matrix(state.imu_orientation) @ state.base_linear_velocity
 
 
 def test_pushes_repeat_with_the_seed_and_leave_the_start_as_it_was():

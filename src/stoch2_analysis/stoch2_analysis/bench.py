@@ -326,8 +326,9 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
     folder = Path(tempfile.mkdtemp(prefix="stoch2-bench-"))
     pingpong = _pingpong()
     lockstep = _graph_run("lockstep", lockstep_s, folder / "lockstep")
-    pinned = (_graph_run("lockstep", lockstep_s, folder / "lockstep_pinned", cpus=pinned_cpus())
-              if pinned_cpus() else None)
+    cpus = pinned_cpus()
+    pinned = (_graph_run("lockstep", lockstep_s, folder / "lockstep_pinned", cpus=cpus)
+              if cpus else None)
     rates: dict = {}
     for hz in REALTIME_RATES_HZ:
         figures, run = _realtime_figures(hz, realtime_s if hz == 100 else other_rates_s,

@@ -38,19 +38,10 @@ STATS = (
 )
 
 REPORTED = (
-    Claim("fall_share_change", float("nan"), 0.0, "",
+    Claim("fall_share_change", None, 0.0, "",
           "share of trials that fall, spine minus rigid (the study gives none)"),
 )
 """Quantities the study makes no claim on: an interval, and whether it excludes 0."""
-
-
-def difference_verdict(low: float, high: float) -> str:
-    """'spine lower' / 'spine higher' when the interval excludes 0, else 'not resolved'."""
-    if low > 0:
-        return "spine higher"
-    if high < 0:
-        return "spine lower"
-    return "not resolved"
 
 
 def trial(policy: str, spine: str, v_des: float, seconds: float, seed: int,
@@ -86,12 +77,7 @@ def _fall_share(trials: list[dict]) -> float:
 
 def bootstrap(results: dict, replicates: int = 2000, seed: int = 0) -> dict[str, dict]:
     """Point value, 95 % interval and verdict of each of STATS and REPORTED."""
-    out = bootstrap_claims(results, statistics, STATS + REPORTED, replicates, seed)
-    for claim in REPORTED:
-        entry = out[claim.name]
-        entry["verdict"] = difference_verdict(entry["low"], entry["high"])
-        entry["study"] = None
-    return out
+    return bootstrap_claims(results, statistics, STATS + REPORTED, replicates, seed)
 
 
 def run(policies: dict[str, list[str]], v_des: float, seconds: float, trials: int,

@@ -25,7 +25,7 @@ class Claim:
     """One of the study's headline claims: its value, and the value of "no difference"."""
 
     name: str
-    study: float
+    study: float | None  # None: the study makes no claim (the verdict says which side)
     null: float
     unit: str
     text: str
@@ -136,9 +136,14 @@ def top_speed_pooled(by_speed: dict) -> float:
 
 
 def verdict(low: float, high: float, claim: Claim) -> str:
-    """'agrees', 'disagrees' or 'not resolved' (see the module docstring)."""
+    """'agrees', 'disagrees' or 'not resolved' (see the module docstring); for a quantity
+    the study makes no claim on, 'spine higher', 'spine lower' or 'not resolved'."""
     if not (np.isfinite(low) and np.isfinite(high)):
         return "not measurable"
+    if claim.study is None:
+        if low > claim.null:
+            return "spine higher"
+        return "spine lower" if high < claim.null else "not resolved"
     side = np.sign(claim.study - claim.null)
     if side * (low - claim.null) > 0 and side * (high - claim.null) > 0:
         return "agrees"
