@@ -27,7 +27,7 @@ from stoch2_analysis.summary import summarize
 from stoch2_analysis.uncertainty import RIGID, SPINE, Claim, bootstrap_claims
 from stoch2_analysis.uncertainty import mean_standing as _mean
 from stoch2_policy.controllers import make_controller
-from stoch2_sim.config import SimConfig
+from stoch2_sim.config import check_pushes
 
 STATS = (
     Claim("cot_ratio_rigid_to_spine", 2.0, 1.0, "", "rigid CoT / spine CoT"),
@@ -83,7 +83,7 @@ def bootstrap(results: dict, replicates: int = 2000, seed: int = 0) -> dict[str,
 def run(policies: dict[str, list[str]], v_des: float, seconds: float, trials: int,
         workers: int, push: tuple[float, float] = (0.0, 0.0)) -> dict:
     """{model: {v_des: {"trials": [...]}}} over every policy and trial seed."""
-    SimConfig(push_interval_s=push[0], push_speed_mps=push[1])  # refused before any trial
+    check_pushes(*push)  # refused before any trial
     jobs = [(p, model, v_des, seconds, k, push) for model, files in policies.items()
             for p in files for k in range(trials)]
     with ProcessPoolExecutor(max_workers=workers) as pool:

@@ -42,7 +42,7 @@ from stoch2_analysis.trace import Trace
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, make_controller
 from stoch2_policy.lateral import LateralConfig
 from stoch2_sim import robot as R
-from stoch2_sim.config import SimConfig
+from stoch2_sim.config import check_pushes
 
 LATERAL_SETTINGS = tuple(f.name for f in fields(LateralConfig) if f.name != "control_dt_s")
 """The stabiliser settings --lateral may replace (its control period is the robot's)."""
@@ -198,7 +198,7 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
             raise ValueError("--lateral runs in-process only, not with --graph")
         for c in controllers:  # refused before any trial runs
             with_lateral(make_controller(c), c, lateral)
-    SimConfig(push_interval_s=push[0], push_speed_mps=push[1])  # refused before any trial
+    check_pushes(*push)  # refused before any trial
     jobs = [(c, v, seconds, s, "", lateral, push) for c in controllers for v in speeds
             for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:

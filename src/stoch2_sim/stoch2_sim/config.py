@@ -31,6 +31,14 @@ def check_spine_mode(value: str, name: str = "spine_mode") -> str:
     return value
 
 
+def check_pushes(interval_s: float, speed_mps: float) -> None:
+    """Raise ValueError naming the setting unless both push settings are finite and >= 0
+    (SimConfig's check, for tools that take them before they build one)."""
+    for name, value in (("push_interval_s", interval_s), ("push_speed_mps", speed_mps)):
+        if not (is_real(value) and value >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
 @dataclass(frozen=True)
 class SimConfig:
     """Settings of the simulator; the defaults are the measured choice (docs/robot.md)."""
@@ -63,10 +71,7 @@ class SimConfig:
         if self.physics_dt_s <= 0 or self.control_dt_s <= 0:
             raise ValueError(f"physics_dt_s and control_dt_s must be > 0, got "
                              f"{self.physics_dt_s} and {self.control_dt_s}")
-        for name in ("push_interval_s", "push_speed_mps"):
-            value = getattr(self, name)
-            if not (is_real(value) and value >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        check_pushes(self.push_interval_s, self.push_speed_mps)
         if abs(self.substeps * self.physics_dt_s - self.control_dt_s) > 1e-9:
             raise ValueError(f"control_dt_s {self.control_dt_s} must be a whole multiple of "
                              f"physics_dt_s {self.physics_dt_s}")
