@@ -36,8 +36,8 @@ DEFAULT_CONTROLLER = "spine"
 def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict:
     """The bring-up's ros__parameters, complete: SimConfig's and SimNodeSettings' defaults,
     then what the template names, then the evaluation's own settings (spine, seed, start
-    noise, duration, the spine torque limit and pushes where it names them), so an edit of the
-    template's physics shows in the run."""
+    noise, duration, the spine torque limit, pushes and a standing start where it names
+    them), so an edit of the template's physics shows in the run."""
     params = yaml.safe_load(template.read_text())
     for node in ("sim_node", "policy_node", "recorder_node"):
         params.setdefault(node, {}).setdefault("ros__parameters", {})
@@ -53,6 +53,8 @@ def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict
     params["policy_node"]["ros__parameters"].update(controller=config.controller,
                                                     spine_mode=config.spine,
                                                     v_des=float(config.v_des))
+    if config.stand_s:  # else the template's
+        params["policy_node"]["ros__parameters"]["stand_s"] = float(config.stand_s)
     return params
 
 

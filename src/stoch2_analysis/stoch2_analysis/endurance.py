@@ -18,6 +18,11 @@ setting without training. Its rows record the override.
 horizontal velocity change of 0.3 m/s in a random heading, 2-6 s apart, drawn from the
 trial's seed on a stream of its own, so the starts are those of the runs without pushes).
 
+`--stand 0.5` starts every run standing: the controller holds the standing pose
+(controllers.StandFirst) for the first 0.5 s of the run's time, then starts its gait from
+there, as a robot put down on its feet would, instead of at once with the body dropped
+from its start height. The run's seconds include the stand.
+
 `--profile 0:0.5,15:1.0,30:1.5,45:2.0` drives each controller through a command profile
 instead (in-process; a speed schedule or a speed-conditioned policy follows it, a
 fixed-speed one ignores it): the command changes at each time [s], as `ros2 param set
@@ -39,7 +44,13 @@ import numpy as np
 from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_analysis.trace import Trace
-from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, make_controller
+from stoch2_policy.controllers import (
+    RELEASED_POLICIES,
+    RELEASED_SCHEDULES,
+    ScriptedBound,
+    StandFirst,
+    make_controller,
+)
 from stoch2_policy.lateral import LateralConfig
 from stoch2_sim import robot as R
 from stoch2_sim.config import check_pushes
@@ -76,14 +87,15 @@ def with_lateral(agent, controller: str, overrides: dict[str, float]):
 
 def trial(controller: str, v_des: float, seconds: float, seed: int,
           graph_out: str = "", lateral: dict[str, float] | None = None,
-          push: tuple[float, float] = (0.0, 0.0)) -> dict:
+          push: tuple[float, float] = (0.0, 0.0), stand_s: float = 0.0) -> dict:
     """One long trial on the robot the controller was trained for, in-process or (graph_out:
     the run's folder) through the node graph: fell?, when, speed, yaw drift.
 
     lateral: overrides of the controller's lateral stabiliser (in-process only).
-    push: (mean interval [s], speed change [m/s]) of pushes on the body (SimConfig's)."""
+    push: (mean interval [s], speed change [m/s]) of pushes on the body (SimConfig's).
+    stand_s: the controller stands this long first (StandFirst; the run's seconds include it)."""
     config = EvalConfig.trained(controller, v_des=v_des, seconds=seconds, seed=seed,
-                                push_interval_s=push[0], push_speed_mps=push[1])
+                                push_interval_s=push[0], push_speed_mps=push[1], stand_s=stand_s)
     if graph_out:
         if lateral:
             raise ValueError("--lateral runs in-process only, not with --graph")
@@ -92,7 +104,7 @@ def trial(controller: str, v_des: float, seconds: float, seed: int,
         _, trace = run_graph(config, Path(graph_out), Path(TEMPLATE))
         trace = until_fall(trace)
     else:
-        agent = make_controller(controller, v_des)
+        agent = make_controller(controller, v_des, stand_s)
         if lateral:
             agent = with_lateral(agent, controller, lateral)
         trace = run_trial(config.sim_config(0), agent, seconds)
@@ -103,6 +115,8 @@ def trial(controller: str, v_des: float, seconds: float, seed: int,
            "mean_speed_mps": metrics["mean_speed_mps"], "yaw_drift_deg": metrics["yaw_drift_deg"]}
     if config.sim_config(0).pushes:
         row.update(push_interval_s=push[0], push_speed_mps=push[1])
+    if stand_s:
+        row["stand_s"] = stand_s
     return {**row, "lateral": lateral} if lateral else row
 
 
@@ -185,10 +199,10 @@ def until_fall(trace: Trace) -> Trace:
 def run(controllers: list[str], speeds: list[float], seconds: float, trials: int,
         workers: int, graph_dir: Path | None = None, first_seed: int = 0,
         lateral: dict[str, float] | None = None,
-        push: tuple[float, float] = (0.0, 0.0)) -> list[dict]:
+        push: tuple[float, float] = (0.0, 0.0), stand_s: float = 0.0) -> list[dict]:
     """Every (controller, speed, seed) trial, seeds first_seed .. first_seed + trials - 1,
     spread over `workers` processes (graphs on their own ROS domains when `graph_dir` is
-    given; lateral: stabiliser overrides, in-process; push: as in `trial`)."""
+    given; lateral: stabiliser overrides, in-process; push, stand_s: as in `trial`)."""
     from tqdm import tqdm
 
     from stoch2_analysis.demo import graph_pool
@@ -199,11 +213,12 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
         for c in controllers:  # refused before any trial runs
             with_lateral(make_controller(c), c, lateral)
     check_pushes(*push)  # refused before any trial
-    jobs = [(c, v, seconds, s, "", lateral, push) for c in controllers for v in speeds
+    StandFirst(ScriptedBound(), stand_s)  # refused before any trial
+    jobs = [(c, v, seconds, s, "", lateral, push, stand_s) for c in controllers for v in speeds
             for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:
-        jobs = [(c, v, t, s, str(graph_dir / Path(c).stem / f"v{v:g}" / f"trial{s}"), None, p)
-                for c, v, t, s, _, _, p in jobs]
+        jobs = [(c, v, t, s, str(graph_dir / Path(c).stem / f"v{v:g}" / f"trial{s}"), None, p,
+                 st) for c, v, t, s, _, _, p, st in jobs]
     pool = graph_pool(workers) if graph_dir else ProcessPoolExecutor(max_workers=workers)
     with pool:
         futures = [pool.submit(trial, *job) for job in jobs]
@@ -225,8 +240,14 @@ def table(results: list[dict], seconds: float) -> list[str]:
         rows.append(f"| {controller} | {v:g} | {len(falls)}/{len(group)} | "
                     f"{min(falls) if falls else '–'} | {speed.mean():.2f} ± {speed.std():.2f} | "
                     f"{yaw.mean():.1f} ± {yaw.std():.1f} ({np.abs(yaw).max():.1f}) | "
-                    f"{'graph' if group[0].get('graph') else 'in-process'}{_pushes(group[0])} |")
+                    f"{'graph' if group[0].get('graph') else 'in-process'}{_pushes(group[0])}"
+                    f"{_stand(group[0])} |")
     return rows
+
+
+def _stand(row: dict) -> str:
+    """', standing S s first' for a row of runs that start standing, else ''."""
+    return f", standing {row['stand_s']:g} s first" if row.get("stand_s") else ""
 
 
 def _pushes(row: dict) -> str:
@@ -258,11 +279,14 @@ def main(argv: list[str] | None = None) -> int:
                     help="push the body every S s on average (0.5-1.5 x S apart; 0: no pushes)")
     ap.add_argument("--push-speed", type=float, default=0.0, metavar="MPS",
                     help="each push changes the body's horizontal velocity by MPS, random heading")
+    ap.add_argument("--stand", type=float, default=0.0, metavar="S",
+                    help="each controller holds the standing pose for the first S s of a run "
+                    "(StandFirst: started on its feet, not in the air; 0: at once)")
     ap.add_argument("--profile", default="",
                     help="a command profile TIME:SPEED,... instead of fixed speeds (in-process)")
     a = ap.parse_args(argv)
-    if a.profile and (a.lateral or a.push_interval or a.push_speed):
-        print("error: --lateral and pushes run with fixed speeds, not with --profile",
+    if a.profile and (a.lateral or a.push_interval or a.push_speed or a.stand):
+        print("error: --lateral, pushes and --stand run with fixed speeds, not with --profile",
               file=sys.stderr)
         return 2
     if a.profile:
@@ -270,7 +294,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers,
                       a.out / "graph" if a.graph else None, a.first_seed,
-                      parse_lateral(a.lateral), (a.push_interval, a.push_speed))
+                      parse_lateral(a.lateral), (a.push_interval, a.push_speed), a.stand)
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

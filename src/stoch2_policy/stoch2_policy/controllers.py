@@ -14,6 +14,7 @@ import numpy as np
 
 from stoch2_policy.action import JointTargets, joint_targets
 from stoch2_policy.gait import BoundGait
+from stoch2_sim.config import is_real
 
 RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt",
                      "spine_cmd": "spine_cmd.pt", "rigid_cmd": "rigid_cmd.pt",
@@ -62,6 +63,53 @@ class ScriptedBound:
         """The scripted gait runs one speed: the command is ignored."""
 
 
+_GAIT = BoundGait()
+STAND_ACTION = (_GAIT.stance_r_m, _GAIT.alpha_offset_rad, _GAIT.stance_r_m, _GAIT.alpha_offset_rad,
+                0.0)
+"""The standing pose (r, alpha, r, alpha, beta): every foot at the bound's stance length under
+the centre of its sweep, the spine straight."""
+
+
+@dataclass
+class StandFirst:
+    """A controller that holds STAND_ACTION until `stand_s` of the run's time, then hands
+    over to `inner`: a robot that stands before it bounds, as one put down on its feet
+    does, instead of starting its gait in the air.
+
+    The inner controller is reset with this one and first acts at the handover, its clock
+    starting there (time_s - stand_s), so its phase and stabiliser state begin at the
+    first step it controls. The time is the observation's (the run's clock), so the node
+    graph and an in-process run hand over on the same step."""
+
+    inner: Controller
+    stand_s: float
+
+    def __post_init__(self):
+        if not (is_real(self.stand_s) and self.stand_s >= 0):
+            raise ValueError(f"stand_s must be a finite number >= 0 [s], got {self.stand_s!r}")
+        self.name = f"{self.inner.name} (standing {self.stand_s:g} s first)"
+
+    def reset(self) -> None:
+        """Reset the inner controller; stand again from the run's start."""
+        self.inner.reset()
+
+    def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
+        """STAND_ACTION before `stand_s`, then the inner controller's action."""
+        if time_s < self.stand_s - 1e-9:
+            return np.array(STAND_ACTION)
+        return self.inner.act(observation, time_s - self.stand_s)
+
+    def set_command(self, v_des: float) -> None:
+        """Passed on to the inner controller."""
+        self.inner.set_command(v_des)
+
+    def __getattr__(self, name: str):
+        """Everything else (metadata, prior, ...) is the inner controller's."""
+        if name == "inner":  # not yet set (copy, unpickling): no recursion
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+
 def command(controller: Controller, observation: np.ndarray, time_s: float,
             spine_mode: str) -> JointTargets:
     """One control step: controller action -> joint targets."""
@@ -87,12 +135,13 @@ def policy_path(name: str) -> Path:
     return Path(name)
 
 
-def make_controller(name: str, v_des: float | None = None) -> Controller:
+def make_controller(name: str, v_des: float | None = None, stand_s: float = 0.0) -> Controller:
     """'scripted', a released policy or schedule name (RELEASED_POLICIES,
     RELEASED_SCHEDULES), a policy file path or a schedule file path (`*.schedule.json`).
 
     v_des: the commanded speed [m/s] for a speed-conditioned policy (ValueError outside
-    its trained range); None keeps the speed its file records."""
+    its trained range); None keeps the speed its file records.
+    stand_s: > 0 wraps it in StandFirst (stand that long before the gait starts)."""
     if name == "scripted":
         controller: Controller = ScriptedBound()
     elif str(policy_path(name)).endswith(SCHEDULE_SUFFIX):
@@ -105,4 +154,4 @@ def make_controller(name: str, v_des: float | None = None) -> Controller:
         controller = load_policy(policy_path(name))
     if v_des is not None:
         controller.set_command(v_des)
-    return controller
+    return StandFirst(controller, stand_s) if stand_s else controller

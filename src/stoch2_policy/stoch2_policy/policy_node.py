@@ -51,6 +51,7 @@ DEFAULTS = {
     "spine_mode": "active",  # must match the sim's spine_mode and the policy file's spine
     "v_des": 2.0,  # [m/s] command of a speed-conditioned policy or a schedule (others
     #               ignore it)
+    "stand_s": 0.0,  # [s] hold the standing pose this long before the controller starts
     "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
     "driver_node": "sim_node",  # node whose spine_mode is checked at start ('': no check)
     "driver_wait_s": 10.0,  # [s] wall wait for the driver's parameters (then a warning)
@@ -66,6 +67,9 @@ SPECS = {
     "v_des": I.ParamSpec("[m/s] command of a speed-conditioned policy or speed schedule; "
                          "settable live",
                          -10.0, 10.0, dynamic=True),
+    "stand_s": I.ParamSpec("[s] hold the standing pose (controllers.STAND_ACTION) this long "
+                           "of the run's time before the controller starts (0: start at once)",
+                           0.0, 600.0),
     "stats_file": I.ParamSpec("write the count of commands sent here as JSON at exit"),
     "driver_node": I.ParamSpec("node whose spine_mode is checked at start ('': no check)"),
     "driver_wait_s": I.ParamSpec("[s] wall wait for the driver's parameters", 0.0, 600.0),
@@ -107,7 +111,8 @@ class PolicyNode(Node):
         super().__init__("policy_node")
         params = read_parameters(self, DEFAULTS, SPECS)
         self.spine_mode = check_spine_mode(params["spine_mode"])
-        self.controller = make_controller(params["controller"], params["v_des"])
+        self.controller = make_controller(params["controller"], params["v_des"],
+                                          params["stand_s"])
         check_policy_spine(self.spine_mode, self.controller)
         self.driver = (params["driver_node"], params["driver_wait_s"])
         self.rt_priority = params["rt_priority"]
