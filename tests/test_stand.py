@@ -94,3 +94,48 @@ def test_a_standing_start_runs_through_the_graph_as_in_process(tmp_path):
         assert abs(graph[key] - ip[key]) < 1e-6, key
     assert abs(ip["mean_speed_mps"] - at_once["mean_speed_mps"]) > 1e-3  # it did stand
     assert "standing 0.3 s first" in (tmp_path / "g" / "endurance.md").read_text()
+
+
+def test_an_env_episode_that_starts_standing_is_the_evaluation_with_stand_first():
+    """stand_start_prob 1 with a fixed 0.3 s: the env stands 30 steps before its first
+    observation, then its scripted prior (zero residual) starts its clock at 0, as
+    StandFirst(ScriptedBound(), 0.3) does in run_trial; the joint paths agree."""
+    from stoch2_analysis.evaluate import run_trial
+    from stoch2_policy.env import Stoch2BoundEnv
+    from stoch2_sim.simulator import SimConfig
+
+    env = Stoch2BoundEnv(prior="scripted", start_noise_rad=0.0, stand_start_prob=1.0,
+                         stand_start_min_s=0.3, stand_start_max_s=0.3)
+    env.reset(seed=0)
+    assert env._sim.state.time_s == pytest.approx(0.3) and env._steps == 0
+    positions = [env._sim.state.position.copy()]
+    for _ in range(50):
+        env.step(np.zeros(5))
+        positions.append(env._sim.state.position.copy())
+    env.close()
+    ref = run_trial(SimConfig(start_noise_rad=0.0), StandFirst(ScriptedBound(), 0.3), 0.8)
+    assert np.abs(np.array(positions) - ref.position[30:81]).max() < 1e-9
+
+
+def test_without_standing_starts_the_env_draws_and_starts_as_before():
+    from stoch2_policy.env import Stoch2BoundEnv
+
+    runs = []
+    for extra in ({}, {"stand_start_prob": 0.0, "stand_start_min_s": 0.5}):
+        env = Stoch2BoundEnv(prior="scripted", **extra)
+        obs, _ = env.reset(seed=3)
+        runs.append((obs, env._sim.state.time_s, env.np_random.uniform()))
+        env.close()
+    assert np.array_equal(runs[0][0], runs[1][0]) and runs[0][1:] == runs[1][1:] \
+        and runs[0][1] == 0.0
+
+
+@pytest.mark.parametrize("bad, name", [({"stand_start_prob": 1.5}, "stand_start_prob"),
+                                       ({"stand_start_prob": math.nan}, "stand_start_prob"),
+                                       ({"stand_start_min_s": 2.0}, "stand_start_min_s"),
+                                       ({"stand_start_max_s": -1.0}, "stand_start_min_s")])
+def test_bad_standing_start_settings_are_refused_naming_them(bad, name):
+    from stoch2_policy.env import EnvConfig
+
+    with pytest.raises(ValueError, match=name):
+        EnvConfig(**bad)

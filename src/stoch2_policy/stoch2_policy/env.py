@@ -18,6 +18,12 @@ v_des is drawn uniformly from [v_des_min, v_des_max] at each reset and again eve
 `command_hold_steps`, and is appended to the observation (35-D). `reset(options=
 {"v_des": v})` holds a fixed command for the whole episode (evaluation).
 
+With `stand_start_prob` > 0 that share of the episodes starts standing: after the reset
+the robot holds controllers.STAND_ACTION for a time drawn from [stand_start_min_s,
+stand_start_max_s] (not steps of the episode), and the policy takes over from there, as
+StandFirst hands over in an evaluation or on the robot. The others start as the study's
+do, the gait beginning with the body dropped from its start height.
+
 The env owns the prior (`prior.Prior`) and takes the policy's raw output in
 [-1, 1]^action_dim: 5-D for 'none' (the study's method) and 'scripted', 7-D for
 'rhythm' (residual, frequency, stride scale), whose observation carries the generator's
@@ -34,6 +40,7 @@ import numpy as np
 
 from stoch2_policy import action as A
 from stoch2_policy import observation as O
+from stoch2_policy.controllers import STAND_ACTION
 from stoch2_policy.gait import BoundGait
 from stoch2_policy.lateral import LateralConfig
 from stoch2_policy.prior import PRIORS, RHYTHM_NAMES, Prior
@@ -78,9 +85,12 @@ class EnvConfig:
     #                                                |pitch| (default: the fall criterion)
     terminate_roll_deg: float = R.FALL_ROLL_DEG  # [deg] and past this |roll|
     observe_rates: bool = False  # the policy also takes the body's roll, pitch and yaw rates
+    #                              (not the study's; observation.RATE_NAMES)
     push_interval_s: float = 0.0  # [s] mean time between pushes on the body (SimConfig's; 0: none)
     push_speed_mps: float = 0.0  # [m/s] horizontal velocity change of each push
-    #                              (not the study's; observation.RATE_NAMES)
+    stand_start_prob: float = 0.0  # share of episodes that start standing (0: none, the study's)
+    stand_start_min_s: float = 0.3  # [s] such an episode first stands (STAND_ACTION) for a
+    stand_start_max_s: float = 1.0  # [s]   time drawn uniformly from this range
 
     def __post_init__(self):
         if self.prior not in PRIORS:
@@ -91,6 +101,13 @@ class EnvConfig:
             if not (is_real(value) and 0.0 < value <= fall_deg):
                 raise ValueError(f"{name} must be in (0, {fall_deg:g}] (the robot falls "
                                  f"past {fall_deg:g} deg), got {value!r}")
+        if not (is_real(self.stand_start_prob) and 0.0 <= self.stand_start_prob <= 1.0):
+            raise ValueError(f"stand_start_prob must be in [0, 1], got {self.stand_start_prob!r}")
+        if not (is_real(self.stand_start_min_s) and is_real(self.stand_start_max_s)
+                and 0.0 <= self.stand_start_min_s <= self.stand_start_max_s):
+            raise ValueError("stand_start_min_s and stand_start_max_s must be finite with "
+                             f"0 <= min <= max, got {self.stand_start_min_s!r} and "
+                             f"{self.stand_start_max_s!r}")
 
     @property
     def margin_rad(self) -> tuple[float, float] | None:
@@ -176,6 +193,7 @@ class Stoch2BoundEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (self.config.action_dim,), np.float32)
         self._sim: Simulator | None = None
         self._steps = 0
+        self._t0 = 0.0  # [s] the simulator's time at the episode's first step
         self.v_des = self.config.v_des
         self._fixed_command = False
 
@@ -200,6 +218,10 @@ class Stoch2BoundEnv(gym.Env):
                 self._sim.close()
             self._sim = Simulator(self._sim_config(episode_seed))
         state = self._sim.reset(seed=episode_seed)
+        stand = A.joint_targets(np.array(STAND_ACTION), self.config.spine).position
+        for _ in range(self._stand_steps()):  # not steps of the episode: the policy's start
+            state = self._sim.step(stand)
+        self._t0 = state.time_s
         self._prior.reset()
         self._steps = 0
         self._x = float(state.base_position[0])
@@ -207,6 +229,18 @@ class Stoch2BoundEnv(gym.Env):
         self._fixed_command = fixed is not None
         self.v_des = float(fixed) if fixed is not None else self._draw_command()
         return self._observe(state), {"v_des": self.v_des}
+
+    def _stand_steps(self) -> int:
+        """Control steps this episode stands first (controllers.StandFirst's pose): 0, or with
+        probability stand_start_prob a time drawn from [stand_start_min_s, stand_start_max_s].
+        Nothing is drawn when stand_start_prob is 0, so episodes are as they were."""
+        if self.config.stand_start_prob == 0.0:
+            return 0
+        if self.np_random.uniform() >= self.config.stand_start_prob:
+            return 0
+        seconds = self.np_random.uniform(self.config.stand_start_min_s,
+                                         self.config.stand_start_max_s)
+        return round(seconds / self._sim.config.control_dt_s)
 
     def _draw_command(self) -> float:
         if not self.config.speed_command:
@@ -221,7 +255,7 @@ class Stoch2BoundEnv(gym.Env):
     def step(self, action):
         """One control step; returns (obs, reward, terminated, truncated, info)."""
         sim = self._sim
-        physical = self._prior.action(action, sim.state.time_s, self._obs34)
+        physical = self._prior.action(action, sim.state.time_s - self._t0, self._obs34)
         state = sim.step(A.joint_targets(physical, self.config.spine).position)
         self._steps += 1
         x = float(state.base_position[0])
