@@ -47,8 +47,7 @@ from stoch2_analysis.trace import Trace
 from stoch2_policy.controllers import (
     RELEASED_POLICIES,
     RELEASED_SCHEDULES,
-    ScriptedBound,
-    StandFirst,
+    check_stand,
     make_controller,
 )
 from stoch2_policy.lateral import LateralConfig
@@ -213,7 +212,7 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
         for c in controllers:  # refused before any trial runs
             with_lateral(make_controller(c), c, lateral)
     check_pushes(*push)  # refused before any trial
-    StandFirst(ScriptedBound(), stand_s)  # refused before any trial
+    check_stand(stand_s)  # refused before any trial
     jobs = [(c, v, seconds, s, "", lateral, push, stand_s) for c in controllers for v in speeds
             for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:

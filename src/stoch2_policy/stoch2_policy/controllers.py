@@ -70,6 +70,13 @@ STAND_ACTION = (_GAIT.stance_r_m, _GAIT.alpha_offset_rad, _GAIT.stance_r_m, _GAI
 the centre of its sweep, the spine straight."""
 
 
+def check_stand(stand_s: float) -> float:
+    """Return `stand_s` if it is a finite number >= 0 [s], else raise ValueError naming it."""
+    if not (is_real(stand_s) and stand_s >= 0):
+        raise ValueError(f"stand_s must be a finite number >= 0 [s], got {stand_s!r}")
+    return stand_s
+
+
 @dataclass
 class StandFirst:
     """A controller that holds STAND_ACTION until `stand_s` of the run's time, then hands
@@ -85,8 +92,7 @@ class StandFirst:
     stand_s: float
 
     def __post_init__(self):
-        if not (is_real(self.stand_s) and self.stand_s >= 0):
-            raise ValueError(f"stand_s must be a finite number >= 0 [s], got {self.stand_s!r}")
+        check_stand(self.stand_s)
         self.name = f"{self.inner.name} (standing {self.stand_s:g} s first)"
 
     def reset(self) -> None:
