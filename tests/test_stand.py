@@ -30,7 +30,7 @@ class _Inner:
 
 def test_stand_first_stands_until_its_time_then_starts_the_inner_clock_at_zero():
     inner = _Inner()
-    ctrl = StandFirst(inner, 0.03)
+    ctrl = StandFirst(inner, 0.03, blend_s=0.0)
     ctrl.reset()
     obs = np.zeros(34)
     # steps at 0.00, 0.01, 0.02 s stand; the step at 0.03 s (float sum: 0.030000000000000002
@@ -44,7 +44,7 @@ def test_stand_first_stands_until_its_time_then_starts_the_inner_clock_at_zero()
     ctrl.set_command(1.5)
     assert inner.commands == [1.5] and inner.resets == 1
     assert ctrl.metadata == {"spine": "rigid"}  # everything else is the inner controller's
-    assert "standing 0.03 s first" in ctrl.name
+    assert "standing 0.03 s first, 0 s crossfade" in ctrl.name
 
 
 def test_the_standing_pose_is_the_bounds_stance_under_the_sweeps_centre():
@@ -53,10 +53,29 @@ def test_the_standing_pose_is_the_bounds_stance_under_the_sweeps_centre():
                             gait.alpha_offset_rad, 0.0)
 
 
+def test_after_the_handover_the_action_crossfades_from_the_stand_over_blend_s():
+    class Wide(_Inner):
+        def act(self, observation, time_s):
+            super().act(observation, time_s)
+            return np.array([7.0] * 5 + [1.0, 2.0])  # the 5-D action and two offsets
+
+    stand = np.array(STAND_ACTION)
+    ctrl = StandFirst(Wide(), 0.02, blend_s=0.04)
+    obs = np.zeros(34)
+    assert np.allclose(ctrl.act(obs, 0.01), stand)  # standing: the inner is not asked
+    for t, w in ((0.02, 0.0), (0.03, 0.25), (0.05, 0.75), (0.06, 1.0), (0.2, 1.0)):
+        out = ctrl.act(obs, t)
+        assert np.allclose(out[:5], (1 - w) * stand + w * 7.0), t
+        assert list(out[5:]) == [1.0, 2.0]  # the offsets pass unblended
+    assert len(ctrl.inner.calls) == 5  # the inner ran from the handover on
+
+
 @pytest.mark.parametrize("bad", [-0.1, math.nan, math.inf, True, "1"])
 def test_a_bad_stand_time_is_refused_naming_it(bad):
     with pytest.raises(ValueError, match="stand_s must be a finite number >= 0"):
         StandFirst(ScriptedBound(), bad)
+    with pytest.raises(ValueError, match="blend_s must be a finite number >= 0"):
+        StandFirst(ScriptedBound(), 0.5, bad)
 
 
 def test_make_controller_wraps_only_when_asked():
@@ -69,31 +88,36 @@ def test_a_bad_stand_on_the_command_line_is_a_clear_error_and_writes_nothing(tmp
             "--workers", "1", "--out", str(tmp_path)]
     assert main([*base, "--stand", "-1"]) == 2
     assert "stand_s must be a finite number >= 0" in capsys.readouterr().err
+    assert main([*base, "--stand", "0.5", "--stand-blend", "nan"]) == 2
+    assert "stand_blend_s must be a finite number >= 0" in capsys.readouterr().err
     assert main([*base, "--stand", "0.5", "--profile", "0:1.0"]) == 2
     assert "not with --profile" in capsys.readouterr().err
     assert not (tmp_path / "endurance.json").exists()
 
 
 def test_a_standing_start_runs_through_the_graph_as_in_process(tmp_path):
-    """A learned rhythm with the lateral stabiliser, 0.3 s standing first: the policy node's
-    stand_s parameter hands over on the step the in-process run does."""
+    """A learned rhythm with the lateral stabiliser, 0.3 s standing first and a 0.5 s
+    crossfade: the policy node's stand_s and stand_blend_s hand over and blend on the steps
+    the in-process run does."""
     from test_endurance import _with_lateral_stabiliser
 
     policy = _with_lateral_stabiliser("spine_rhythm", tmp_path / "lateral.pt")
     common = ["--controllers", policy, "--speeds", "2.0", "--seconds", "1.0",
               "--trials", "1", "--workers", "1"]
-    assert main([*common, "--stand", "0.3", "--out", str(tmp_path / "ip")]) == 0
-    assert main([*common, "--stand", "0.3", "--graph", "--out", str(tmp_path / "g")]) == 0
+    stand = ["--stand", "0.3", "--stand-blend", "0.5"]
+    assert main([*common, *stand, "--out", str(tmp_path / "ip")]) == 0
+    assert main([*common, *stand, "--graph", "--out", str(tmp_path / "g")]) == 0
     assert main([*common, "--out", str(tmp_path / "at_once")]) == 0
     ip, = json.loads((tmp_path / "ip" / "endurance.json").read_text())
     graph, = json.loads((tmp_path / "g" / "endurance.json").read_text())
     at_once, = json.loads((tmp_path / "at_once" / "endurance.json").read_text())
     assert ip["stand_s"] == graph["stand_s"] == 0.3 and "stand_s" not in at_once
+    assert ip["stand_blend_s"] == graph["stand_blend_s"] == 0.5
     assert graph["fell"] == ip["fell"] and graph["seconds_run"] == ip["seconds_run"]
     for key in ("mean_speed_mps", "yaw_drift_deg"):
         assert abs(graph[key] - ip[key]) < 1e-6, key
     assert abs(ip["mean_speed_mps"] - at_once["mean_speed_mps"]) > 1e-3  # it did stand
-    assert "standing 0.3 s first" in (tmp_path / "g" / "endurance.md").read_text()
+    assert "standing 0.3 s first, 0.5 s crossfade" in (tmp_path / "g" / "endurance.md").read_text()
 
 
 def test_an_env_episode_that_starts_standing_is_the_evaluation_with_stand_first():
@@ -113,7 +137,7 @@ def test_an_env_episode_that_starts_standing_is_the_evaluation_with_stand_first(
         env.step(np.zeros(5))
         positions.append(env._sim.state.position.copy())
     env.close()
-    ref = run_trial(SimConfig(start_noise_rad=0.0), StandFirst(ScriptedBound(), 0.3), 0.8)
+    ref = run_trial(SimConfig(start_noise_rad=0.0), StandFirst(ScriptedBound(), 0.3, 0.0), 0.8)
     assert np.abs(np.array(positions) - ref.position[30:81]).max() < 1e-9
 
 

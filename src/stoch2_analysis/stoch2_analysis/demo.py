@@ -54,7 +54,8 @@ def graph_parameters(config: EvalConfig, template: Path, seconds: float) -> dict
                                                     spine_mode=config.spine,
                                                     v_des=float(config.v_des))
     if config.stand_s:  # else the template's
-        params["policy_node"]["ros__parameters"]["stand_s"] = float(config.stand_s)
+        params["policy_node"]["ros__parameters"].update(
+            stand_s=float(config.stand_s), stand_blend_s=float(config.stand_blend_s))
     return params
 
 

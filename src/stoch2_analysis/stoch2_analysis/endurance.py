@@ -20,8 +20,9 @@ trial's seed on a stream of its own, so the starts are those of the runs without
 
 `--stand 0.5` starts every run standing: the controller holds the standing pose
 (controllers.StandFirst) for the first 0.5 s of the run's time, then starts its gait from
-there, as a robot put down on its feet would, instead of at once with the body dropped
-from its start height. The run's seconds include the stand.
+there, crossfading into it over `--stand-blend` s (1 by default; 0: at once), as a robot
+put down on its feet would, instead of at once with the body dropped from its start
+height. The run's seconds include the stand.
 
 `--profile 0:0.5,15:1.0,30:1.5,45:2.0` drives each controller through a command profile
 instead (in-process; a speed schedule or a speed-conditioned policy follows it, a
@@ -86,15 +87,18 @@ def with_lateral(agent, controller: str, overrides: dict[str, float]):
 
 def trial(controller: str, v_des: float, seconds: float, seed: int,
           graph_out: str = "", lateral: dict[str, float] | None = None,
-          push: tuple[float, float] = (0.0, 0.0), stand_s: float = 0.0) -> dict:
+          push: tuple[float, float] = (0.0, 0.0),
+          stand: tuple[float, float] = (0.0, 1.0)) -> dict:
     """One long trial on the robot the controller was trained for, in-process or (graph_out:
     the run's folder) through the node graph: fell?, when, speed, yaw drift.
 
     lateral: overrides of the controller's lateral stabiliser (in-process only).
     push: (mean interval [s], speed change [m/s]) of pushes on the body (SimConfig's).
-    stand_s: the controller stands this long first (StandFirst; the run's seconds include it)."""
+    stand: (stand [s], crossfade [s]) of a standing start (StandFirst; the run's seconds
+    include them; 0 s standing: the study's start)."""
     config = EvalConfig.trained(controller, v_des=v_des, seconds=seconds, seed=seed,
-                                push_interval_s=push[0], push_speed_mps=push[1], stand_s=stand_s)
+                                push_interval_s=push[0], push_speed_mps=push[1],
+                                stand_s=stand[0], stand_blend_s=stand[1])
     if graph_out:
         if lateral:
             raise ValueError("--lateral runs in-process only, not with --graph")
@@ -103,7 +107,7 @@ def trial(controller: str, v_des: float, seconds: float, seed: int,
         _, trace = run_graph(config, Path(graph_out), Path(TEMPLATE))
         trace = until_fall(trace)
     else:
-        agent = make_controller(controller, v_des, stand_s)
+        agent = make_controller(controller, v_des, *stand)
         if lateral:
             agent = with_lateral(agent, controller, lateral)
         trace = run_trial(config.sim_config(0), agent, seconds)
@@ -114,8 +118,8 @@ def trial(controller: str, v_des: float, seconds: float, seed: int,
            "mean_speed_mps": metrics["mean_speed_mps"], "yaw_drift_deg": metrics["yaw_drift_deg"]}
     if config.sim_config(0).pushes:
         row.update(push_interval_s=push[0], push_speed_mps=push[1])
-    if stand_s:
-        row["stand_s"] = stand_s
+    if stand[0]:
+        row.update(stand_s=stand[0], stand_blend_s=stand[1])
     return {**row, "lateral": lateral} if lateral else row
 
 
@@ -198,10 +202,11 @@ def until_fall(trace: Trace) -> Trace:
 def run(controllers: list[str], speeds: list[float], seconds: float, trials: int,
         workers: int, graph_dir: Path | None = None, first_seed: int = 0,
         lateral: dict[str, float] | None = None,
-        push: tuple[float, float] = (0.0, 0.0), stand_s: float = 0.0) -> list[dict]:
+        push: tuple[float, float] = (0.0, 0.0),
+        stand: tuple[float, float] = (0.0, 1.0)) -> list[dict]:
     """Every (controller, speed, seed) trial, seeds first_seed .. first_seed + trials - 1,
     spread over `workers` processes (graphs on their own ROS domains when `graph_dir` is
-    given; lateral: stabiliser overrides, in-process; push, stand_s: as in `trial`)."""
+    given; lateral: stabiliser overrides, in-process; push, stand: as in `trial`)."""
     from tqdm import tqdm
 
     from stoch2_analysis.demo import graph_pool
@@ -212,8 +217,8 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
         for c in controllers:  # refused before any trial runs
             with_lateral(make_controller(c), c, lateral)
     check_pushes(*push)  # refused before any trial
-    check_stand(stand_s)  # refused before any trial
-    jobs = [(c, v, seconds, s, "", lateral, push, stand_s) for c in controllers for v in speeds
+    check_stand(stand[0]), check_stand(stand[1], "stand_blend_s")  # refused before any trial
+    jobs = [(c, v, seconds, s, "", lateral, push, stand) for c in controllers for v in speeds
             for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:
         jobs = [(c, v, t, s, str(graph_dir / Path(c).stem / f"v{v:g}" / f"trial{s}"), None, p,
@@ -245,8 +250,10 @@ def table(results: list[dict], seconds: float) -> list[str]:
 
 
 def _stand(row: dict) -> str:
-    """', standing S s first' for a row of runs that start standing, else ''."""
-    return f", standing {row['stand_s']:g} s first" if row.get("stand_s") else ""
+    """', standing S s first, B s crossfade' for a row of runs that start standing, else ''."""
+    if not row.get("stand_s"):
+        return ""
+    return f", standing {row['stand_s']:g} s first, {row['stand_blend_s']:g} s crossfade"
 
 
 def _pushes(row: dict) -> str:
@@ -281,6 +288,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--stand", type=float, default=0.0, metavar="S",
                     help="each controller holds the standing pose for the first S s of a run "
                     "(StandFirst: started on its feet, not in the air; 0: at once)")
+    ap.add_argument("--stand-blend", type=float, default=1.0, metavar="S",
+                    help="with --stand: crossfade from the standing pose into the controller's "
+                    "action over S s (0: hand over at once)")
     ap.add_argument("--profile", default="",
                     help="a command profile TIME:SPEED,... instead of fixed speeds (in-process)")
     a = ap.parse_args(argv)
@@ -293,7 +303,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         results = run(a.controllers, a.speeds, a.seconds, a.trials, a.workers,
                       a.out / "graph" if a.graph else None, a.first_seed,
-                      parse_lateral(a.lateral), (a.push_interval, a.push_speed), a.stand)
+                      parse_lateral(a.lateral), (a.push_interval, a.push_speed),
+                      (a.stand, a.stand_blend))
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

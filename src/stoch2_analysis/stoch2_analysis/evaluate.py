@@ -37,6 +37,7 @@ class EvalConfig:
     push_interval_s: float = 0.0  # [s] mean time between pushes on the body (0: none)
     push_speed_mps: float = 0.0  # [m/s] horizontal velocity change of each push
     stand_s: float = 0.0  # [s] the controller stands this long first (controllers.StandFirst)
+    stand_blend_s: float = 1.0  # [s] then crossfades into its gait this long (with stand_s)
 
     def sim_config(self, trial: int = 0) -> SimConfig:
         """The simulator settings of trial `trial`."""
@@ -101,7 +102,8 @@ def run_trial(sim_config: SimConfig, controller: Controller, seconds: float,
 
 def evaluate(config: EvalConfig) -> dict:
     """Run all trials of `config` and aggregate them."""
-    controller = make_controller(config.controller, config.v_des, config.stand_s)
+    controller = make_controller(config.controller, config.v_des, config.stand_s,
+                                 config.stand_blend_s)
     per_trial = [summarize(run_trial(config.sim_config(k), controller, config.seconds))
                  for k in range(config.trials)]
     return aggregate(per_trial, config)

@@ -70,11 +70,11 @@ STAND_ACTION = (_GAIT.stance_r_m, _GAIT.alpha_offset_rad, _GAIT.stance_r_m, _GAI
 the centre of its sweep, the spine straight."""
 
 
-def check_stand(stand_s: float) -> float:
-    """Return `stand_s` if it is a finite number >= 0 [s], else raise ValueError naming it."""
-    if not (is_real(stand_s) and stand_s >= 0):
-        raise ValueError(f"stand_s must be a finite number >= 0 [s], got {stand_s!r}")
-    return stand_s
+def check_stand(value: float, name: str = "stand_s") -> float:
+    """Return `value` if it is a finite number >= 0 [s], else raise ValueError naming `name`."""
+    if not (is_real(value) and value >= 0):
+        raise ValueError(f"{name} must be a finite number >= 0 [s], got {value!r}")
+    return value
 
 
 @dataclass
@@ -85,25 +85,41 @@ class StandFirst:
 
     The inner controller is reset with this one and first acts at the handover, its clock
     starting there (time_s - stand_s), so its phase and stabiliser state begin at the
-    first step it controls. The time is the observation's (the run's clock), so the node
-    graph and an in-process run hand over on the same step."""
+    first step it controls. For `blend_s` after the handover the 5-D action crossfades
+    linearly from STAND_ACTION to the inner controller's (its weight t / blend_s, t from
+    the handover; anything the inner controller adds after the 5-D action, such as the
+    lateral stabiliser's offsets, passes unblended): the released policies, trained from
+    the study's start only, fall within half a second when handed a standing robot at
+    once, and a one-second crossfade carries them into their gait (docs/study/README.md,
+    "A standing start"). The time is the observation's (the run's clock), so the node graph
+    and an in-process run hand over on the same step."""
 
     inner: Controller
     stand_s: float
+    blend_s: float = 1.0
 
     def __post_init__(self):
         check_stand(self.stand_s)
-        self.name = f"{self.inner.name} (standing {self.stand_s:g} s first)"
+        check_stand(self.blend_s, "blend_s")
+        self.name = (f"{self.inner.name} (standing {self.stand_s:g} s first, "
+                     f"{self.blend_s:g} s crossfade)")
 
     def reset(self) -> None:
         """Reset the inner controller; stand again from the run's start."""
         self.inner.reset()
 
     def act(self, observation: np.ndarray, time_s: float) -> np.ndarray:
-        """STAND_ACTION before `stand_s`, then the inner controller's action."""
+        """STAND_ACTION before `stand_s`, then the inner controller's action, crossfaded
+        in from STAND_ACTION over `blend_s`."""
         if time_s < self.stand_s - 1e-9:
             return np.array(STAND_ACTION)
-        return self.inner.act(observation, time_s - self.stand_s)
+        t = time_s - self.stand_s
+        action = self.inner.act(observation, t)
+        if t < self.blend_s:
+            w = max(t, 0.0) / self.blend_s
+            action = np.array(action, dtype=float)
+            action[:5] = (1.0 - w) * np.array(STAND_ACTION) + w * action[:5]
+        return action
 
     def set_command(self, v_des: float) -> None:
         """Passed on to the inner controller."""
@@ -141,13 +157,15 @@ def policy_path(name: str) -> Path:
     return Path(name)
 
 
-def make_controller(name: str, v_des: float | None = None, stand_s: float = 0.0) -> Controller:
+def make_controller(name: str, v_des: float | None = None, stand_s: float = 0.0,
+                    stand_blend_s: float = 1.0) -> Controller:
     """'scripted', a released policy or schedule name (RELEASED_POLICIES,
     RELEASED_SCHEDULES), a policy file path or a schedule file path (`*.schedule.json`).
 
     v_des: the commanded speed [m/s] for a speed-conditioned policy (ValueError outside
     its trained range); None keeps the speed its file records.
-    stand_s: > 0 wraps it in StandFirst (stand that long before the gait starts)."""
+    stand_s: > 0 wraps it in StandFirst (stand that long before the gait starts, then
+    crossfade into it over stand_blend_s)."""
     if name == "scripted":
         controller: Controller = ScriptedBound()
     elif str(policy_path(name)).endswith(SCHEDULE_SUFFIX):
@@ -160,4 +178,4 @@ def make_controller(name: str, v_des: float | None = None, stand_s: float = 0.0)
         controller = load_policy(policy_path(name))
     if v_des is not None:
         controller.set_command(v_des)
-    return StandFirst(controller, stand_s) if stand_s else controller
+    return StandFirst(controller, stand_s, stand_blend_s) if stand_s else controller

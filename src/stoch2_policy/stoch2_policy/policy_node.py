@@ -52,6 +52,7 @@ DEFAULTS = {
     "v_des": 2.0,  # [m/s] command of a speed-conditioned policy or a schedule (others
     #               ignore it)
     "stand_s": 0.0,  # [s] hold the standing pose this long before the controller starts
+    "stand_blend_s": 1.0,  # [s] then crossfade from the pose into the controller this long
     "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
     "driver_node": "sim_node",  # node whose spine_mode is checked at start ('': no check)
     "driver_wait_s": 10.0,  # [s] wall wait for the driver's parameters (then a warning)
@@ -70,6 +71,9 @@ SPECS = {
     "stand_s": I.ParamSpec("[s] hold the standing pose (controllers.STAND_ACTION) this long "
                            "of the run's time before the controller starts (0: start at once)",
                            0.0, 600.0),
+    "stand_blend_s": I.ParamSpec("[s] after stand_s, crossfade the action from the standing pose "
+                                 "into the controller's over this long (with stand_s > 0)",
+                                 0.0, 60.0),
     "stats_file": I.ParamSpec("write the count of commands sent here as JSON at exit"),
     "driver_node": I.ParamSpec("node whose spine_mode is checked at start ('': no check)"),
     "driver_wait_s": I.ParamSpec("[s] wall wait for the driver's parameters", 0.0, 600.0),
@@ -112,7 +116,7 @@ class PolicyNode(Node):
         params = read_parameters(self, DEFAULTS, SPECS)
         self.spine_mode = check_spine_mode(params["spine_mode"])
         self.controller = make_controller(params["controller"], params["v_des"],
-                                          params["stand_s"])
+                                          params["stand_s"], params["stand_blend_s"])
         check_policy_spine(self.spine_mode, self.controller)
         self.driver = (params["driver_node"], params["driver_wait_s"])
         self.rt_priority = params["rt_priority"]
