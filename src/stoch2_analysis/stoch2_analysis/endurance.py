@@ -217,7 +217,8 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
         for c in controllers:  # refused before any trial runs
             with_lateral(make_controller(c), c, lateral)
     check_pushes(*push)  # refused before any trial
-    check_stand(stand[0]), check_stand(stand[1], "stand_blend_s")  # refused before any trial
+    check_stand(stand[0])  # refused before any trial
+    check_stand(stand[1], "stand_blend_s")
     jobs = [(c, v, seconds, s, "", lateral, push, stand) for c in controllers for v in speeds
             for s in range(first_seed, first_seed + trials)]
     if graph_dir is not None:

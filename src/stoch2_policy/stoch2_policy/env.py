@@ -218,9 +218,11 @@ class Stoch2BoundEnv(gym.Env):
                 self._sim.close()
             self._sim = Simulator(self._sim_config(episode_seed))
         state = self._sim.reset(seed=episode_seed)
-        stand = A.joint_targets(np.array(STAND_ACTION), self.config.spine).position
-        for _ in range(self._stand_steps()):  # not steps of the episode: the policy's start
-            state = self._sim.step(stand)
+        stand_steps = self._stand_steps()
+        if stand_steps:  # not steps of the episode: the policy starts from there
+            stand = A.joint_targets(np.array(STAND_ACTION), self.config.spine).position
+            for _ in range(stand_steps):
+                state = self._sim.step(stand)
         self._t0 = state.time_s
         self._prior.reset()
         self._steps = 0
