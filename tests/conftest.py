@@ -37,3 +37,17 @@ def rhythm_policy(tmp_path_factory):
     export_policy(model, path, {"spine": "active", "v_des": 2.0,
                                 "env_config": asdict(EnvConfig(prior="rhythm"))})
     return path
+
+
+# The slowest files first, so that under pytest-xdist their long tests start at once and
+# the quick ones fill in around them (longest first; the rest keep their order).
+SLOW_FIRST = ("test_sweep.py", "test_realtime.py", "test_learning.py", "test_analyze.py",
+              "test_graph.py", "test_policy_files.py")
+
+
+def pytest_collection_modifyitems(items):
+    def rank(item):
+        name = item.path.name
+        return SLOW_FIRST.index(name) if name in SLOW_FIRST else len(SLOW_FIRST)
+
+    items.sort(key=rank)

@@ -121,7 +121,7 @@ def test_bad_prior_name_is_a_clear_error():
 
 
 def _tiny(tmp_path, **changes):
-    cfg = TrainConfig(steps=256, envs=1, eval_every=1, seed=7,
+    cfg = TrainConfig(steps=256, envs=1, eval_every=1, check_seconds=1.0, seed=7,
                       ppo=PPOConfig(steps_per_env=128, epochs=1, minibatches=2))
     return apply_settings(cfg, changes)
 
@@ -138,6 +138,26 @@ def test_smoke_training_writes_a_loadable_policy_and_a_curve(tmp_path):
     controller = load_policy(tmp_path / "policy.pt")
     action = controller.act(np.zeros(34, dtype=np.float32), 0.1)
     assert action.shape == (5,) and np.all(np.isfinite(action))
+
+
+def test_check_seconds_sets_the_length_of_each_check_and_must_be_positive(tmp_path,
+                                                                         monkeypatch):
+    from stoch2_policy import workers
+    from stoch2_policy.train_config import SettingError
+
+    asked, check = [], workers.RolloutWorkers.check
+
+    def spy(self, weights, seconds, commands):
+        asked.append(seconds)
+        return check(self, weights, seconds, commands)
+
+    monkeypatch.setattr(workers.RolloutWorkers, "check", spy)
+    train(_tiny(tmp_path, check_seconds=0.3, steps=128), tmp_path)
+    assert asked == [0.3]
+    assert TrainConfig().check_seconds == 5.0  # the checks of every run before the setting
+    for bad in (0, -1, "nan"):
+        with pytest.raises(SettingError, match="setting 'check_seconds'"):
+            _tiny(tmp_path, check_seconds=bad)
 
 
 def test_smoke_training_with_a_learned_rhythm_exports_its_layout(tmp_path):

@@ -20,7 +20,8 @@ from stoch2_policy.train_config import SettingError
 # once could race for.
 pytestmark = pytest.mark.xdist_group("ray")
 
-TINY = {"envs": 1, "eval_every": 1, "ppo.steps_per_env": 128, "ppo.epochs": 1}
+TINY = {"envs": 1, "eval_every": 1, "check_seconds": 0.5, "ppo.steps_per_env": 128,
+        "ppo.epochs": 1}
 
 
 def _sweep_file(tmp_path: Path, settings: dict, grid: dict, name="sweep.yaml") -> Path:

@@ -54,7 +54,7 @@ CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_ret
                 "reward_energy", *CHECK_FIELDS, "loss_policy", "loss_value", "approx_kl",
                 "rollout_s", "update_s", "check_s", "inference_us_per_step", "lag_weight_mean",
                 "lag_weight_capped")
-ADDED_SETTINGS = {"overlap": False, "env.w_pitch": 0.0,
+ADDED_SETTINGS = {"overlap": False, "check_seconds": CHECK_SECONDS, "env.w_pitch": 0.0,
                   "env.terminate_pitch_deg": R.FALL_PITCH_DEG,
                   "env.terminate_roll_deg": R.FALL_ROLL_DEG, "env.observe_rates": False}
 """Settings added after runs were saved, with the value those runs trained with."""
@@ -204,7 +204,7 @@ class Runner:
         env = self.config.env
         if self.workers.in_flight:
             self._collected = self.workers.collect()
-        results = self.workers.check(actor_weights(self.model), CHECK_SECONDS,
+        results = self.workers.check(actor_weights(self.model), self.config.check_seconds,
                                      check_commands(env.v_des, env.speed_command))
         return summarize_check(results, env.v_des, env.speed_command)
 

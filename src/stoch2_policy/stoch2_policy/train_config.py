@@ -11,6 +11,7 @@ import dataclasses
 import os
 from dataclasses import asdict, dataclass, field
 
+from stoch2_policy.checks import CHECK_SECONDS
 from stoch2_policy.env import EnvConfig
 from stoch2_policy.ppo import PPOConfig
 
@@ -28,10 +29,15 @@ class TrainConfig:
     envs: int = field(default_factory=lambda: os.cpu_count() or 1)  # rollout workers
     seed: int = 0
     eval_every: int = 10  # updates between periodic deterministic checks (0: none)
+    check_seconds: float = CHECK_SECONDS  # [s] length of each periodic check (> 0)
     init_from: str = ""  # released policy name or file to start the actor from
     critic_warmup: int = 0  # first updates fit only the critic (after init_from)
     overlap: bool = False  # the next rollout runs during the update, one update behind
     ppo: PPOConfig = field(default_factory=PPOConfig)
+
+    def __post_init__(self):
+        if not self.check_seconds > 0:  # also refuses NaN
+            raise SettingError(f"setting 'check_seconds': {self.check_seconds!r} is not > 0")
 
     def comparable(self) -> dict:
         """What a resumed run must share with its checkpoint (all but the budget)."""
