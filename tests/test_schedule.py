@@ -37,6 +37,29 @@ def test_the_command_picks_the_nearest_trained_speed(two):
     assert schedule.v_des == 2.0  # a refused command changes nothing
 
 
+def test_a_command_range_wider_than_the_trained_speeds_runs_the_nearest_policy(tmp_path):
+    files = {v: str(policy_path(f)) for v, f in ((1.5, "spine_lateral_v1.5"),
+                                                 (2.0, "spine_lateral"))}
+    path = write_schedule(tmp_path / "wide.schedule.json", files, commands=(0.5, 2.5))
+    assert json.loads(path.read_text())["commands"] == [0.5, 2.5]
+    schedule = read_schedule(path)
+    assert schedule.speeds == (1.5, 2.0) and schedule.commands == (0.5, 2.5)
+    for command, used in ((0.5, 1.5), (1.0, 1.5), (2.5, 2.0)):
+        schedule.set_command(command)
+        assert schedule.v_des == used and schedule.active is schedule.policies[used]
+    with pytest.raises(ValueError, match="range \\[0.5, 2.5\\]"):
+        schedule.set_command(0.4)
+    assert read_schedule(_schedule(tmp_path, {1.5: "spine_lateral_v1.5"})).commands == (1.5, 1.5)
+    for bad in ([1.6, 2.5], [0.5, 1.9], [0.0, 2.5], [0.5], "0.5-2.5", [0.5, float("nan")]):
+        doc = {**json.loads(path.read_text()), "commands": bad}
+        path.write_text(json.dumps(doc))
+        with pytest.raises(ScheduleError, match="commands is .* needs \\[lo, hi\\] m/s"):
+            read_schedule(path)
+        with pytest.raises(ScheduleError, match="commands is"):  # nor written
+            write_schedule(tmp_path / "no.schedule.json", files, commands=bad)
+    assert not (tmp_path / "no.schedule.json").exists()
+
+
 def test_a_switch_keeps_the_prior_and_crossfades_the_actors(two):
     from stoch2_policy import observation as O
     schedule = read_schedule(two)
@@ -123,7 +146,9 @@ def test_released_schedules_still_run_every_speed_in_one_run(name):
 @pytest.mark.parametrize("name", sorted(RELEASED_SCHEDULES))
 def test_released_schedules_cover_the_study_speeds(name):
     schedule = make_controller(name)
-    assert schedule.speeds == (0.5, 1.0, 1.5, 2.0, 2.5)
+    assert schedule.commands == (0.5, 2.5)  # spine: 1.0-2.5 trained, below 1.0 the 1.0 entry
+    assert schedule.speeds == ((1.0, 1.5, 2.0, 2.5) if name.startswith("spine")
+                               else (0.5, 1.0, 1.5, 2.0, 2.5))
     assert schedule.metadata["spine"] == ("active" if name.startswith("spine") else "rigid")
     assert np.isfinite(schedule.metadata["v_des"])
     for speed, policy in schedule.policies.items():  # each entry keeps its provenance
@@ -162,6 +187,10 @@ def test_release_builds_a_schedule_entry_by_entry_and_refuses_a_misfit(tmp_path,
         rel.release(tmp_path / "b", "spine_speeds", True)
     assert (tmp_path / "spine_speeds" / "v2.pt").read_bytes() == before  # nothing written
     assert sorted(p.name for p in tmp_path.glob("*.json")) == ["spine_speeds.schedule.json"]
+    doc = json.loads(schedule.read_text())
+    schedule.write_text(json.dumps({**doc, "commands": [1.0, 2.0]}))
+    rel.release(tmp_path / "a", "spine_speeds", True, 1.5)  # a new entry keeps the range
+    assert json.loads(schedule.read_text())["commands"] == [1.0, 2.0]
 
 
 def test_policy_node_switches_policy_on_a_live_v_des(two):

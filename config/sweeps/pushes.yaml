@@ -28,7 +28,9 @@ points:
      init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v1.5.pt}
   - {name: rigid_v0.5, v_des: 0.5, spine: rigid, seed: 1, sigma: 0.3,
      init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v0.5.pt}
+  # the spine schedule's 0.5 m/s entry when this sweep ran (the eleventh stop took it out of
+  # the schedule; the same file, bit for bit, is its source in docs/study/policies/speeds/)
   - {name: spine7_v0.5, v_des: 0.5, spine: active, seed: 2,
-     init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v0.5.pt}
+     init_from: docs/study/policies/speeds/spine7_v0.5_seed2.pt}
   - {name: spine7_v2.0, v_des: 2.0, spine: active, seed: 2,
      init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}

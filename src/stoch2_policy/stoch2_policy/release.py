@@ -36,10 +36,10 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
         if speed is None:
             raise ValueError(f"{name} is a speed schedule: give the --speed it runs the policy at")
         schedule = policy_path(name)
-        entries, blend = _checked_entries(schedule, speed, run / ("policy_best.pt" if best
-                                                                  else "policy.pt"))
+        entries, blend, commands = _checked_entries(
+            schedule, speed, run / ("policy_best.pt" if best else "policy.pt"))
         written = _copy(run, best, schedule.parent / name / f"v{speed:g}.pt")
-        return written + [write_schedule(schedule, entries, blend)]
+        return written + [write_schedule(schedule, entries, blend, commands)]
     if name not in RELEASED_POLICIES:
         raise ValueError(f"release name must be one of {sorted(RELEASED_POLICIES)} or "
                          f"{sorted(RELEASED_SCHEDULES)}, got {name}")
@@ -48,21 +48,24 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
     return _copy(run, best, policy_path(name))
 
 
-def _checked_entries(schedule: Path, speed: float,
-                     source: Path) -> tuple[dict[float, str], float]:
-    """The schedule's entries with `source` as `speed`'s, and its blend_s, after checking
-    (before anything is written) that it was trained at that speed and agrees with the
-    other entries."""
+def _checked_entries(schedule: Path, speed: float, source: Path
+                     ) -> tuple[dict[float, str], float, tuple[float, float] | None]:
+    """The schedule's entries with `source` as `speed`'s, its blend_s and command range,
+    after checking (before anything is written) that it was trained at that speed and
+    agrees with the other entries and the range."""
     _, meta = read_policy(source)
     if float(meta.get("v_des", float("nan"))) != speed:
         raise ValueError(f"{source} was trained at v_des {meta.get('v_des')!r}, not {speed:g}")
-    entries, blend = read_entries(schedule) if schedule.exists() else ({}, BLEND_S)
+    entries, blend, commands = (read_entries(schedule) if schedule.exists()
+                                else ({}, BLEND_S, None))
     trial = schedule.with_name(f".{schedule.name}.check{SUFFIX}")
     try:
-        read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}, blend))
+        read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}, blend,
+                                     commands))
     finally:
         trial.unlink(missing_ok=True)
-    return {**entries, speed: f"{schedule.name.removesuffix(SUFFIX)}/v{speed:g}.pt"}, blend
+    return ({**entries, speed: f"{schedule.name.removesuffix(SUFFIX)}/v{speed:g}.pt"}, blend,
+            commands)
 
 
 def _copy(run: Path, best: bool, target: Path) -> list[Path]:

@@ -15,8 +15,12 @@ runs from the start, in the graph as in-process. A schedule file is JSON:
      "policies": {"0.5": "spine_lateral_v0.5.pt", "1.0": "spine_lateral_v1.0.pt"}}
 
 with each file relative to the schedule's folder and trained at the speed it is listed
-under. Loading refuses a schedule whose policies disagree on the robot (spine mode and
-spine torque limit) or on the prior, naming the file and the field.
+under. An optional `"commands": [lo, hi]` widens the range of commands the schedule takes
+beyond its trained speeds (lo at most the slowest, hi at least the fastest): a command
+outside the trained speeds runs the nearest policy, as a saturated command would. Without
+it the schedule takes commands from its slowest trained speed to its fastest. Loading
+refuses a schedule whose policies disagree on the robot (spine mode and spine torque limit)
+or on the prior, naming the file and the field.
 """
 
 from __future__ import annotations
@@ -76,12 +80,14 @@ class ScheduledController:
     """Fixed-speed policies keyed by their target speed over one prior; the command picks
     the active actor."""
 
-    def __init__(self, policies: dict[float, object], name: str, blend_s: float = BLEND_S):
+    def __init__(self, policies: dict[float, object], name: str, blend_s: float = BLEND_S,
+                 commands: tuple[float, float] | None = None):
         if not policies:
             raise ScheduleError(f"{name}: a schedule needs at least one policy")
         self.name = name
         self.policies = dict(sorted(policies.items()))
         self.speeds = tuple(self.policies)
+        self.commands = check_commands(commands, self.speeds, name)
         self.v_des = self.speeds[-1]
         self.active = self.policies[self.v_des]
         first = self.active.metadata
@@ -102,7 +108,7 @@ class ScheduledController:
         """Switch to the policy nearest `v_des`; ValueError outside the scheduled range."""
         if not np.isfinite(v_des):
             raise ValueError(f"commanded speed must be finite, got {v_des!r}")
-        lo, hi = self.speeds[0], self.speeds[-1]
+        lo, hi = self.commands
         if not lo <= v_des <= hi:
             raise ValueError(f"commanded speed {v_des:g} m/s is outside the range [{lo:g}, "
                              f"{hi:g}] schedule {self.name} covers")
@@ -141,9 +147,24 @@ class ScheduledController:
         return policy.actor(x).numpy()
 
 
-def read_entries(path: Path) -> tuple[dict[float, str], float]:
-    """A schedule file's entries (speed -> file as written) and blend_s, checked for form
-    only (no policy is loaded); ScheduleError naming what is wrong."""
+def check_commands(commands, speeds: tuple[float, ...], name: str) -> tuple[float, float]:
+    """The command range (lo, hi) of a schedule with trained `speeds` (None: the trained
+    speeds' own range); ScheduleError naming `commands` when it does not cover them."""
+    if commands is None:
+        return speeds[0], speeds[-1]
+    ok = (isinstance(commands, (list, tuple)) and len(commands) == 2
+          and all(is_real(v) for v in commands))
+    if not ok or not 0.0 < commands[0] <= speeds[0] or commands[1] < speeds[-1]:
+        raise ScheduleError(f"{name}: commands is {commands!r}, needs [lo, hi] m/s with "
+                            f"0 < lo <= {speeds[0]:g} (the slowest trained speed) and "
+                            f"hi >= {speeds[-1]:g} (the fastest)")
+    return float(commands[0]), float(commands[1])
+
+
+def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, float] | None]:
+    """A schedule file's entries (speed -> file as written), blend_s and command range (None
+    when the file names none), checked for form only (no policy is loaded); ScheduleError
+    naming what is wrong."""
     path = Path(path)
     try:
         doc = json.loads(path.read_text())
@@ -164,7 +185,10 @@ def read_entries(path: Path) -> tuple[dict[float, str], float]:
     blend = doc.get("blend_s", BLEND_S)
     if not (is_real(blend) and blend >= 0.0):
         raise ScheduleError(f"{path}: blend_s is {blend!r}, needs a number of seconds >= 0")
-    return entries, float(blend)
+    commands = doc.get("commands")
+    if commands is not None:
+        commands = check_commands(commands, tuple(sorted(entries)), str(path))
+    return entries, float(blend), commands
 
 
 def read_schedule(path: Path) -> ScheduledController:
@@ -172,7 +196,7 @@ def read_schedule(path: Path) -> ScheduledController:
     from stoch2_policy.policy_file import PolicyFileError, load_policy
 
     path = Path(path)
-    entries, blend = read_entries(path)
+    entries, blend, commands = read_entries(path)
     policies, first = {}, None
     for speed, file in entries.items():
         try:
@@ -200,12 +224,17 @@ def read_schedule(path: Path) -> ScheduledController:
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
                                     f" against {_torque_limit(first[1])!r}")
         policies[speed] = policy
-    return ScheduledController(policies, str(path), blend)
+    return ScheduledController(policies, str(path), blend, commands)
 
 
-def write_schedule(path: Path, files: dict[float, str], blend_s: float = BLEND_S) -> Path:
-    """Write a schedule of `files` (speed -> file relative to the schedule's folder)."""
+def write_schedule(path: Path, files: dict[float, str], blend_s: float = BLEND_S,
+                   commands: tuple[float, float] | None = None) -> Path:
+    """Write a schedule of `files` (speed -> file relative to the schedule's folder) taking
+    `commands` (None: its trained speeds' range)."""
     doc = {"format": SCHEDULE_FORMAT, "blend_s": blend_s,
            "policies": {f"{v:g}": str(f) for v, f in sorted(files.items())}}
+    if commands is not None:
+        doc["commands"] = [float(v) for v in check_commands(commands, tuple(sorted(files)),
+                                                            str(path))]
     Path(path).write_text(json.dumps(doc, indent=2) + "\n")
     return Path(path)
