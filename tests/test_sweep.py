@@ -196,3 +196,18 @@ def test_ctrl_c_says_how_to_resume_instead_of_a_traceback(tmp_path, capsys, monk
     assert main([str(path), "--out", str(tmp_path / "out")]) == 130
     err = capsys.readouterr().err
     assert "interrupted: the same command resumes" in err and str(tmp_path / "out") in err
+
+
+def test_the_repository_sweep_files_load_and_their_warm_starts_exist():
+    """Every config/sweeps file names known settings, and a file it starts from is there
+    (a released policy that moved would otherwise surface only when the sweep runs)."""
+    from stoch2_policy.controllers import policy_path
+
+    files = sorted((Path(__file__).parents[1] / "config" / "sweeps").glob("*.yaml"))
+    assert files
+    for path in files:
+        runs, _ = load_sweep(path)
+        for run in runs:
+            start = run.settings.get("init_from")
+            if start:
+                assert policy_path(start).is_file(), f"{path.name}: {run.name}: {start}"
