@@ -74,10 +74,11 @@ def schedule_entries(schedule: str, speeds: list[float], candidates: list[str]
     for speed in speeds:
         controller.set_command(speed)
         file = controller.policies[controller.v_des].name
-        if _digest(file) not in by_digest:
+        entry = by_digest.get(_digest(file))
+        if entry is None:
             raise ValueError(f"{schedule} at {speed:g} m/s runs {file}, which is not among "
                              "the screen's candidates")
-        entries[speed] = by_digest[_digest(file)]
+        entries[speed] = entry
     return entries
 
 
