@@ -29,6 +29,8 @@ class PPOConfig:
     entropy_coef: float = 0.0
     max_grad_norm: float = 0.5
     init_log_std: float = -1.0  # initial exploration noise (std 0.37 in action units)
+    value_norm: bool = False  # the critic predicts returns scaled by their running mean and
+    #                           std, rescaled so its outputs keep (PopArt); False: raw returns
 
 
 def mlp(sizes: list[int], out_act: nn.Module | None) -> nn.Sequential:
@@ -63,6 +65,10 @@ class Normalizer(nn.Module):
                     + delta**2 * self.count * b_count / total) / total
         self.count = total
 
+    @property
+    def std(self) -> torch.Tensor:
+        return torch.sqrt(self.var + 1e-8)
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """Normalise and clip."""
         return ((x - self.mean) / torch.sqrt(self.var + 1e-8)).clamp(-self.clip, self.clip)
@@ -71,9 +77,13 @@ class Normalizer(nn.Module):
 class ActorCritic(nn.Module):
     """The study's networks: actor 34-128-64-5 (ReLU, ReLU, tanh), critic 34-128-64-1."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden=(128, 64), init_log_std: float = -1.0):
+    def __init__(self, obs_dim: int, act_dim: int, hidden=(128, 64), init_log_std: float = -1.0,
+                 value_norm: bool = False):
         super().__init__()
         self.normalizer = Normalizer(obs_dim)
+        # running mean and variance of the returns the critic is fitted to (value_norm only:
+        # without it the state_dict is as it always was, so older checkpoints load)
+        self.value_scale = Normalizer(1) if value_norm else None
         self.actor = mlp([obs_dim, *hidden, act_dim], nn.Tanh())
         self.critic = mlp([obs_dim, *hidden, 1], None)
         self.log_std = nn.Parameter(torch.full((act_dim,), init_log_std))
@@ -86,8 +96,30 @@ class ActorCritic(nn.Module):
         return torch.distributions.Normal(self.actor(obs_n), self.log_std.exp())
 
     def value(self, obs_n: torch.Tensor) -> torch.Tensor:
-        """State value for normalised observations."""
-        return self.critic(obs_n).squeeze(-1)
+        """State value for normalised observations (in return units)."""
+        out = self.critic(obs_n).squeeze(-1)
+        if self.value_scale is None:
+            return out
+        return out * self.value_scale.std + self.value_scale.mean
+
+    def rescale_value(self, returns: torch.Tensor) -> None:
+        """Fold `returns` into the value statistics and change the critic's last layer so
+        that its values stay what they were (PopArt, van Hasselt et al. 2016: "Learning
+        values across many orders of magnitude"); the first call only sets the statistics,
+        so a new critic starts at the mean return. A warm-started actor gets a new critic;
+        fitting raw returns of about 100 at this learning rate takes hundreds of updates,
+        and until then a fall costs the actor only as much as the critic has learned."""
+        scale, x = self.value_scale, returns.reshape(-1, 1)
+        if scale.count < 1.0:  # nothing folded in yet: a new critic's outputs mean nothing,
+            scale.mean.copy_(x.mean(0))  # so they start at the mean return
+            scale.var.copy_(x.var(0, unbiased=False))
+            scale.count.fill_(x.shape[0])
+            return
+        old_mean, old_std = scale.mean.clone(), scale.std.clone()
+        scale.update(x)
+        last = self.critic[-1]
+        last.weight.mul_(old_std / scale.std)
+        last.bias.mul_(old_std).add_(old_mean - scale.mean).div_(scale.std)
 
 
 def compute_gae(rewards: np.ndarray, values: np.ndarray, next_values: np.ndarray,
@@ -158,6 +190,11 @@ class PPO:
             lag_weight = lag_weight.clamp(max=MAX_LAG_WEIGHT).float()
         with torch.no_grad():
             obs_n = self.model.normalizer(t["obs"])
+            scale = self.model.value_scale
+            if scale is not None:  # fit the critic to normalised returns
+                self.model.rescale_value(t["returns"])
+                targets = (t["returns"] - scale.mean) / scale.std
+                to_return_units = float(scale.var)  # the curve's value loss stays in them
         adv = (t["advantages"] - t["advantages"].mean()) / (t["advantages"].std() + 1e-8)
         n = obs_n.shape[0]
         stats = {"loss/policy": 0.0, "loss/value": 0.0, "loss/entropy": 0.0, "approx_kl": 0.0}
@@ -172,7 +209,11 @@ class PPO:
                 if lag_weight is not None:
                     surrogate = lag_weight[idx] * surrogate
                 policy_loss = -surrogate.mean()
-                value_loss = (self.model.value(obs_n[idx]) - t["returns"][idx]).pow(2).mean()
+                if scale is None:
+                    value_loss = (self.model.value(obs_n[idx]) - t["returns"][idx]).pow(2).mean()
+                else:
+                    value_loss = (self.model.critic(obs_n[idx]).squeeze(-1)
+                                  - targets[idx]).pow(2).mean()
                 entropy = dist.entropy().sum(-1).mean()
                 loss = cfg.value_coef * value_loss
                 if not critic_only:
@@ -182,7 +223,8 @@ class PPO:
                 nn.utils.clip_grad_norm_(self.model.parameters(), cfg.max_grad_norm)
                 self.optimizer.step()
                 stats["loss/policy"] += policy_loss.item()
-                stats["loss/value"] += value_loss.item()
+                stats["loss/value"] += value_loss.item() * (1.0 if scale is None
+                                                            else to_return_units)
                 stats["loss/entropy"] += entropy.item()
                 stats["approx_kl"] += (t["log_probs"][idx] - logp).mean().item()
                 count += 1

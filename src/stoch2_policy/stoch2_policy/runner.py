@@ -56,7 +56,8 @@ CURVE_FIELDS = ("update", "env_steps", "wall_s", "env_steps_per_s", "episode_ret
                 "lag_weight_capped")
 ADDED_SETTINGS = {"overlap": False, "check_seconds": CHECK_SECONDS, "env.w_pitch": 0.0,
                   "env.terminate_pitch_deg": R.FALL_PITCH_DEG,
-                  "env.terminate_roll_deg": R.FALL_ROLL_DEG, "env.observe_rates": False}
+                  "env.terminate_roll_deg": R.FALL_ROLL_DEG, "env.observe_rates": False,
+                  "ppo.value_norm": False, "critic_warmup_mc": False}
 """Settings added after runs were saved, with the value those runs trained with."""
 
 
@@ -123,7 +124,8 @@ class Runner:
         torch.manual_seed(config.seed)
         torch.set_num_threads(1)
         self.model = ActorCritic(config.env.obs_dim, config.env.action_dim,
-                                 init_log_std=config.ppo.init_log_std)
+                                 init_log_std=config.ppo.init_log_std,
+                                 value_norm=config.ppo.value_norm)
         self.progress = {"env_steps": 0, "update": 0, "wall_s": 0.0, "first_target": "",
                          "init_from": "", "best_score": float("inf")}
         resuming = resume and (out / "checkpoint.pt").exists()
@@ -178,10 +180,12 @@ class Runner:
         if cfg.overlap and progress["env_steps"] + rollout.steps < cfg.steps:
             self._start_rollout()  # runs while this update does
         t1 = time.perf_counter()
-        batch = rollout.batch(self.ppo.value, cfg.ppo.gamma, cfg.ppo.gae_lambda)
+        warmup = progress["update"] < cfg.critic_warmup
+        lam = 1.0 if warmup and cfg.critic_warmup_mc else cfg.ppo.gae_lambda
+        batch = rollout.batch(self.ppo.value, cfg.ppo.gamma, lam)
         if lagged:  # PPO.update weighs it against the policy it starts from
             batch["behaviour_log_probs"] = rollout.behaviour_log_probs.reshape(-1)
-        losses = self.ppo.update(batch, critic_only=progress["update"] < cfg.critic_warmup)
+        losses = self.ppo.update(batch, critic_only=warmup)
         t2 = time.perf_counter()
         progress["update"] += 1
         progress["env_steps"] += rollout.steps

@@ -32,6 +32,8 @@ class TrainConfig:
     check_seconds: float = CHECK_SECONDS  # [s] length of each periodic check (> 0)
     init_from: str = ""  # released policy name or file to start the actor from
     critic_warmup: int = 0  # first updates fit only the critic (after init_from)
+    critic_warmup_mc: bool = False  # those updates fit lambda = 1 returns (Monte Carlo to the
+    #                                 episode's end, bootstrapped only where the rollout cuts)
     overlap: bool = False  # the next rollout runs during the update, one update behind
     ppo: PPOConfig = field(default_factory=PPOConfig)
 
