@@ -114,3 +114,26 @@ def test_a_value_norm_run_resumes_with_its_scale_and_an_older_checkpoint_still_l
         assert again.model.value_scale is None and again.progress["env_steps"] == 256
     finally:
         again.workers.close()
+
+
+def test_returns_to_go_by_hand():
+    from stoch2_policy.critic_check import returns_to_go
+
+    # gamma 0.5: G2 = 4, G1 = 2 + 0.5 * 4 = 4, G0 = 1 + 0.5 * 4 = 3
+    assert returns_to_go(np.array([1.0, 2.0, 4.0]), 0.5).tolist() == [3.0, 4.0, 4.0]
+
+
+def test_critic_check_compares_a_run_s_critic_with_its_returns(tmp_path):
+    from stoch2_policy.critic_check import critic_check, main
+
+    config = _tiny(tmp_path, critic_warmup=1, critic_warmup_mc=True, **{"ppo.value_norm": True})
+    train(config, tmp_path)
+    got = critic_check(tmp_path, steps=60, tail=20)
+    assert got["steps"] <= 60 and 0 < got["compared"] <= got["steps"]
+    assert got["compared"] == (got["steps"] if got["fell"] else got["steps"] - 20)
+    assert all(np.isfinite(got[k]) for k in ("return_mean", "value_mean", "rms_error"))
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "checkpoint.pt").write_bytes(b"not a checkpoint")
+    assert main([str(tmp_path / "bad")]) == 2
+    with pytest.raises(ValueError, match="bad/checkpoint.pt"):
+        critic_check(tmp_path / "bad")
