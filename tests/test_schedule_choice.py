@@ -47,7 +47,10 @@ def test_an_entry_the_screen_did_not_run_is_named():
 def test_the_cli_gives_this_stops_rigid_choices_from_the_committed_screen(tmp_path, capsys):
     folder = Path(__file__).parents[1] / "docs" / "study" / "ablations" / "rechoice_rigid"
     out = tmp_path / "choice.json"
-    assert main([str(folder / "endurance.json"), "--schedule", "rigid_speeds",
+    # the schedule as it was when the screen ran (its entries' files, bit for bit; the
+    # twelfth stop replaced the 0.5 m/s entry)
+    schedule = folder / "rigid_speeds_stop11.schedule.json"
+    assert main([str(folder / "endurance.json"), "--schedule", str(schedule),
                  "--out", str(out)]) == 0
     assert "| 0.5 | 5, 0.14 | docs/study/policies/rates/rigid_v0.5.pt | 1, 0.11 | 4 |" in (
         capsys.readouterr().out)
