@@ -67,11 +67,12 @@ class Normalizer(nn.Module):
 
     @property
     def std(self) -> torch.Tensor:
+        """sqrt(variance + 1e-8)."""
         return torch.sqrt(self.var + 1e-8)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """Normalise and clip."""
-        return ((x - self.mean) / torch.sqrt(self.var + 1e-8)).clamp(-self.clip, self.clip)
+        return ((x - self.mean) / self.std).clamp(-self.clip, self.clip)
 
 
 class ActorCritic(nn.Module):
@@ -107,7 +108,7 @@ class ActorCritic(nn.Module):
         that its values stay what they were (PopArt, van Hasselt et al. 2016: "Learning
         values across many orders of magnitude"); the first call only sets the statistics,
         so a new critic starts at the mean return. A warm-started actor gets a new critic;
-        fitting raw returns of about 100 at this learning rate takes hundreds of updates,
+        fitting raw returns of about 160 at lr 1e-4 takes hundreds of updates,
         and until then a fall costs the actor only as much as the critic has learned."""
         scale, x = self.value_scale, returns.reshape(-1, 1)
         if scale.count < 1.0:  # nothing folded in yet: a new critic's outputs mean nothing,
