@@ -156,7 +156,9 @@ def test_a_killed_sim_leaves_policy_and_recorder_running_and_a_gap_in_the_bag(tm
         procs["sim1"].kill()
         procs["sim1"].wait()
         time.sleep(1.0)
-        procs["sim2"] = start("stoch2_sim.sim_node", {**realtime, "duration_s": 2.0,
+        # 4 s: on a loaded machine the policy's command publisher can take a second or two
+        # to match the new sim's subscriber (the sim waits for its own subscribers only)
+        procs["sim2"] = start("stoch2_sim.sim_node", {**realtime, "duration_s": 4.0,
                                                       "stats_file": str(stats)}, files["sim2"])
         assert procs["sim2"].wait(timeout=60) == 0, logs["sim2"].read_text()
         alive = {name: procs[name].poll() is None for name in ("policy", "rec")}
@@ -170,11 +172,12 @@ def test_a_killed_sim_leaves_policy_and_recorder_running_and_a_gap_in_the_bag(tm
     states = read_bag(bag)["/joint_states"]
     stamps = _stamps(states)
     restart = next(k for k in range(1, len(stamps)) if stamps[k] < stamps[k - 1])
-    assert stamps[restart] == 0 and stamps[-1] == 2_000_000_000  # sim2 from t = 0 to 2 s
+    assert stamps[restart] == 0 and stamps[-1] == 4_000_000_000  # sim2 from t = 0 to 4 s
     gap_s = (states[restart][0] - states[restart - 1][0]) * 1e-9  # recorder's log times
     print(f"sim restart: {restart} states from the first sim, then a {gap_s:.2f} s gap")
     assert gap_s >= 1.0  # the wall time between the kill and the new sim's first state
-    assert json.loads(stats.read_text())["commands"]["accepted"] > 0  # the policy carried on
+    commands = json.loads(stats.read_text())["commands"]
+    assert commands.get("accepted", 0) > 0, commands  # the policy carried on
 
 
 def test_gc_pauses_are_timed_and_startup_objects_frozen_out_of_the_collectors_reach():
