@@ -23,32 +23,25 @@ import numpy as np
 import torch
 
 from stoch2_policy.env import Stoch2BoundEnv
-from stoch2_policy.ppo import ActorCritic
+from stoch2_policy.ppo import ActorCritic, compute_gae
+from stoch2_policy.runner import read_checkpoint
 from stoch2_policy.train_config import config_from_dict
 
 
 def returns_to_go(rewards: np.ndarray, gamma: float) -> np.ndarray:
-    """G_t = r_t + gamma G_{t+1}, with G after the last step 0."""
-    out, acc = np.zeros(len(rewards)), 0.0
-    for t in range(len(rewards) - 1, -1, -1):
-        acc = rewards[t] + gamma * acc
-        out[t] = acc
-    return out
+    """G_t = r_t + gamma G_{t+1}, with G after the last step 0: GAE's returns with lambda 1
+    and no values."""
+    r = np.asarray(rewards, dtype=np.float64)[:, None]
+    zeros = np.zeros_like(r)
+    return compute_gae(r, zeros, zeros, zeros, zeros, gamma, 1.0)[1][:, 0]
 
 
 def critic_check(run: Path, seed: int = 123, steps: int | None = None,
                  tail: int = 1000) -> dict:
     """The comparison for RUN/checkpoint.pt (see the module's doc)."""
-    path = run / "checkpoint.pt"
-    try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
-        config = config_from_dict(json.loads(ckpt["config"]))
-    except Exception as exc:
-        raise ValueError(f"checkpoint {path}: cannot be read ({exc.__class__.__name__})") from exc
-    state = ckpt["model"]
-    model = ActorCritic(state["normalizer.mean"].shape[0], state["log_std"].shape[0],
-                        value_norm="value_scale.mean" in state)
-    model.load_state_dict(state)
+    ckpt = read_checkpoint(run / "checkpoint.pt")
+    config = config_from_dict(json.loads(ckpt["config"]))
+    model = ActorCritic.from_state_dict(ckpt["model"])
     env_config = config.env.robot_criterion()
     steps = steps or env_config.episode_steps
     env = Stoch2BoundEnv(**{**asdict(env_config), "episode_steps": steps})

@@ -46,11 +46,7 @@ class PickConfig:
 
 def _model(checkpoint: Path) -> tuple[ActorCritic, dict]:
     ckpt = torch.load(checkpoint, map_location="cpu", weights_only=True)
-    obs_dim = ckpt["model"]["normalizer.mean"].shape[0]
-    act_dim = ckpt["model"]["log_std"].shape[0]
-    model = ActorCritic(obs_dim, act_dim, value_norm="value_scale.mean" in ckpt["model"])
-    model.load_state_dict(ckpt["model"])
-    return model, ckpt
+    return ActorCritic.from_state_dict(ckpt["model"]), ckpt
 
 
 def validate(model: ActorCritic, workers: RolloutWorkers, config: PickConfig) -> dict:

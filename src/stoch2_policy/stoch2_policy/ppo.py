@@ -92,6 +92,15 @@ class ActorCritic(nn.Module):
             self.actor[-2].weight.mul_(0.01)
             self.actor[-2].bias.zero_()
 
+    @classmethod
+    def from_state_dict(cls, state: dict) -> ActorCritic:
+        """The model a checkpoint's state_dict describes (its sizes, whether it normalises
+        values), with that state loaded."""
+        model = cls(state["normalizer.mean"].shape[0], state["log_std"].shape[0],
+                    value_norm="value_scale.mean" in state)
+        model.load_state_dict(state)
+        return model
+
     def distribution(self, obs_n: torch.Tensor) -> torch.distributions.Normal:
         """Action distribution for normalised observations."""
         return torch.distributions.Normal(self.actor(obs_n), self.log_std.exp())

@@ -61,12 +61,17 @@ ADDED_SETTINGS = {"overlap": False, "check_seconds": CHECK_SECONDS, "env.w_pitch
 """Settings added after runs were saved, with the value those runs trained with."""
 
 
-def load_checkpoint(path: Path, config: TrainConfig, ppo: PPO) -> dict:
-    """Restore a run; ValueError naming the file and the first differing setting."""
+def read_checkpoint(path: Path) -> dict:
+    """A run's checkpoint as saved; ValueError naming the file when it cannot be read."""
     try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+        return torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:
         raise ValueError(f"checkpoint {path}: cannot be read ({exc.__class__.__name__})") from exc
+
+
+def load_checkpoint(path: Path, config: TrainConfig, ppo: PPO) -> dict:
+    """Restore a run; ValueError naming the file and the first differing setting."""
+    ckpt = read_checkpoint(path)
     saved, mine = {**ADDED_SETTINGS, **_flat(json.loads(ckpt["config"]))}, config.comparable()
     for key, value in _flat(mine).items():
         if saved.get(key) != value:
