@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 import torch
+from torch import nn
 
 from stoch2_policy.env import EnvConfig
 from stoch2_policy.ppo import PPO, ActorCritic, PPOConfig
@@ -142,3 +143,61 @@ def test_checkpoint_from_before_the_setting_resumes_only_on_policy(tmp_path):
     load_checkpoint(tmp_path / "checkpoint.pt", config, ppo)  # overlap=False: the same
     with pytest.raises(ValueError, match=r"trained with overlap=False, this run has overlap=True"):
         load_checkpoint(tmp_path / "checkpoint.pt", _tiny(overlap=True), ppo)
+
+
+def _reference_update(model, optimizer, batch, cfg, behaviour=None):
+    """PPO's epochs written the plain way: minibatches from torch.randperm(n).chunk(), the
+    Gaussian from torch.distributions with its checks, every field indexed per minibatch."""
+    t = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
+    weight = None
+    if behaviour is not None:
+        weight = torch.exp(torch.as_tensor(batch["log_probs"], dtype=torch.float64)
+                           - torch.as_tensor(behaviour, dtype=torch.float64)).clamp(max=2.0)
+        weight = weight.float()
+    with torch.no_grad():
+        obs = model.normalizer(t["obs"])
+    adv = (t["advantages"] - t["advantages"].mean()) / (t["advantages"].std() + 1e-8)
+    for _ in range(cfg.epochs):
+        for idx in torch.randperm(obs.shape[0]).chunk(cfg.minibatches):
+            dist = torch.distributions.Normal(model.actor(obs[idx]), model.log_std.exp())
+            logp = dist.log_prob(t["actions"][idx]).sum(-1)
+            ratio = torch.exp(logp - t["log_probs"][idx])
+            a = adv[idx]
+            surrogate = torch.min(ratio * a, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a)
+            if weight is not None:
+                surrogate = weight[idx] * surrogate
+            value_loss = (model.value(obs[idx]) - t["returns"][idx]).pow(2).mean()
+            loss = (cfg.value_coef * value_loss - surrogate.mean()
+                    - cfg.entropy_coef * dist.entropy().sum(-1).mean())
+            optimizer.zero_grad()
+            loss.backward()
+            nn.utils.clip_grad_norm_(model.parameters(), cfg.max_grad_norm)
+            optimizer.step()
+
+
+@pytest.mark.parametrize("lagged", [False, True])
+def test_update_equals_the_plain_ppo_loop_bit_for_bit(lagged):
+    # 100 samples in 3 minibatches (34, 33, 33): the update's per-epoch shuffle and its
+    # minibatch views must be the plain loop's minibatches, in the same order
+    cfg = PPOConfig(epochs=2, minibatches=3, lr=1e-3, entropy_coef=0.01)
+    torch.manual_seed(0)
+    batch = _batch(ActorCritic(34, 5), n=100)
+    rng = np.random.default_rng(1)
+    batch["log_probs"] = rng.normal(size=100) - 3.0
+    behaviour = batch["log_probs"] + 0.1 * rng.normal(size=100) if lagged else None
+    models = []
+    for plain in (True, False):
+        torch.manual_seed(0)
+        model = ActorCritic(34, 5)
+        ppo = PPO(model, cfg)
+        torch.manual_seed(7)
+        for _ in range(2):
+            if plain:
+                _reference_update(model, ppo.optimizer, batch, cfg, behaviour)
+                with torch.no_grad():
+                    model.normalizer.update(torch.as_tensor(batch["obs"]))
+            else:
+                extra = {} if behaviour is None else {"behaviour_log_probs": behaviour}
+                ppo.update({**batch, **extra})
+        models.append(model.state_dict())
+    assert all(torch.equal(models[0][k], models[1][k]) for k in models[0])

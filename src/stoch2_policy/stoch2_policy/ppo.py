@@ -101,9 +101,12 @@ class ActorCritic(nn.Module):
         model.load_state_dict(state)
         return model
 
-    def distribution(self, obs_n: torch.Tensor) -> torch.distributions.Normal:
-        """Action distribution for normalised observations."""
-        return torch.distributions.Normal(self.actor(obs_n), self.log_std.exp())
+    def distribution(self, obs_n: torch.Tensor, validate: bool = True
+                     ) -> torch.distributions.Normal:
+        """Action distribution for normalised observations. validate=False skips torch's
+        argument checks (the update's inner loop, where they cost a tenth of its time)."""
+        return torch.distributions.Normal(self.actor(obs_n), self.log_std.exp(),
+                                          validate_args=None if validate else False)
 
     def value(self, obs_n: torch.Tensor) -> torch.Tensor:
         """State value for normalised observations (in return units)."""
@@ -207,36 +210,45 @@ class PPO:
                 to_return_units = float(scale.var)  # the curve's value loss stays in them
         adv = (t["advantages"] - t["advantages"].mean()) / (t["advantages"].std() + 1e-8)
         n = obs_n.shape[0]
+        fields = {"obs": obs_n, "actions": t["actions"], "log_probs": t["log_probs"],
+                  "adv": adv, "targets": t["returns"] if scale is None else targets}
+        if lag_weight is not None:
+            fields["lag_weight"] = lag_weight
+        params = list(self.model.parameters())
+        size = -(-n // cfg.minibatches)  # the minibatches torch.randperm(n).chunk() gives
         stats = {"loss/policy": 0.0, "loss/value": 0.0, "loss/entropy": 0.0, "approx_kl": 0.0}
         count = 0
         for _ in range(cfg.epochs):
-            for idx in torch.randperm(n).chunk(cfg.minibatches):
-                dist = self.model.distribution(obs_n[idx])
-                logp = dist.log_prob(t["actions"][idx]).sum(-1)
-                ratio = torch.exp(logp - t["log_probs"][idx])
-                a = adv[idx]
+            perm = torch.randperm(n)  # one gather per field and epoch; minibatches are views
+            shuffled = {k: v[perm] for k, v in fields.items()}
+            for start in range(0, n, size):
+                mb = {k: v[start:start + size] for k, v in shuffled.items()}
+                dist = self.model.distribution(mb["obs"], validate=False)
+                logp = dist.log_prob(mb["actions"]).sum(-1)
+                ratio = torch.exp(logp - mb["log_probs"])
+                a = mb["adv"]
                 surrogate = torch.min(ratio * a, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a)
                 if lag_weight is not None:
-                    surrogate = lag_weight[idx] * surrogate
+                    surrogate = mb["lag_weight"] * surrogate
                 policy_loss = -surrogate.mean()
                 if scale is None:
-                    value_loss = (self.model.value(obs_n[idx]) - t["returns"][idx]).pow(2).mean()
+                    value_loss = (self.model.value(mb["obs"]) - mb["targets"]).pow(2).mean()
                 else:
-                    value_loss = (self.model.critic(obs_n[idx]).squeeze(-1)
-                                  - targets[idx]).pow(2).mean()
+                    value_loss = (self.model.critic(mb["obs"]).squeeze(-1)
+                                  - mb["targets"]).pow(2).mean()
                 entropy = dist.entropy().sum(-1).mean()
                 loss = cfg.value_coef * value_loss
                 if not critic_only:
                     loss = loss + policy_loss - cfg.entropy_coef * entropy
                 self.optimizer.zero_grad()
                 loss.backward()
-                nn.utils.clip_grad_norm_(self.model.parameters(), cfg.max_grad_norm)
+                nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
                 self.optimizer.step()
                 stats["loss/policy"] += policy_loss.item()
                 stats["loss/value"] += value_loss.item() * (1.0 if scale is None
                                                             else to_return_units)
                 stats["loss/entropy"] += entropy.item()
-                stats["approx_kl"] += (t["log_probs"][idx] - logp).mean().item()
+                stats["approx_kl"] += (mb["log_probs"] - logp).mean().item()
                 count += 1
         with torch.no_grad():  # the next rollout sees the new statistics
             self.model.normalizer.update(t["obs"])
