@@ -126,6 +126,7 @@ class Simulator:
         self._kd = (cfg.spine_kd * gains + cfg.kd * (1 - gains))[self._pd_slots]
         limit = cfg.spine_torque_limit_nm * gains + cfg.torque_limit_nm * (1 - gains)
         self._limit = limit[self._pd_slots]
+        self._neg_limit = -self._limit
 
     def _add_closures(self) -> None:
         p = self.p
@@ -189,16 +190,17 @@ class Simulator:
         tau = np.zeros(len(ids))
         if self.time_s >= self._next_push_s:
             self._push()
+        # the ufuncs themselves (np.clip's and .sum()'s wrappers cost more than their
+        # arithmetic on 10 values, 5 times a step): the same values, bit for bit
+        low, add, maximum, minimum = self._neg_limit, np.add.reduce, np.maximum, np.minimum
         for _ in range(self.config.substeps):
-            js = p.getJointStates(body, ids)
-            q = np.array([s[0] for s in js])
-            dq = np.array([s[1] for s in js])
-            tau = np.clip(kp * (q_t - q) + kd * (dq_t - dq), -limit, limit)
+            q, dq = np.array([s[:2] for s in p.getJointStates(body, ids)]).T
+            tau = minimum(maximum(kp * (q_t - q) + kd * (dq_t - dq), low), limit)
             p.setJointMotorControlArray(body, ids, torque_ctrl, forces=tau)
             p.stepSimulation()
             power = tau * dq
-            energy += float(np.abs(power).sum()) * dt
-            work += float(np.clip(power, 0.0, None).sum()) * dt
+            energy += float(add(np.abs(power))) * dt
+            work += float(add(maximum(power, 0.0))) * dt
         self._effort[self._pd_slots] = tau
         self.steps += 1
         self.time_s = stamp_seconds(self.steps * self.config.control_dt_ns)
