@@ -247,3 +247,63 @@ def test_the_controllers_module_loads_no_torch_until_a_policy_or_schedule_is_mad
     probe = subprocess.run([sys.executable, "-c", code + "; print('torch' in sys.modules)"],
                            capture_output=True, text=True, check=True)
     assert probe.stdout.strip() == "False"
+
+
+def _interpolated(tmp_path, entries, name="mixed.schedule.json"):
+    folder = policy_path("spine").parent / "spine_speeds"
+    files = {1.0: str(folder / "v1.pt"), 2.0: str(folder / "v2.pt")}
+    return write_schedule(tmp_path / name, files, interpolated=entries)
+
+
+def test_an_interpolated_entry_blends_its_two_policies_outputs(tmp_path):
+    from stoch2_policy import observation as O
+    from stoch2_policy.schedule import Interpolated
+    path = _interpolated(tmp_path, {1.5: Interpolated(1.0, 2.0, 0.3)})
+    assert json.loads(path.read_text())["interpolated"] == {
+        "1.5": {"between": [1.0, 2.0], "weight": 0.3}}
+    schedule = read_schedule(path)
+    assert schedule.speeds == (1.0, 1.5, 2.0) and tuple(schedule.policies) == (1.0, 2.0)
+    assert schedule.commands == (1.0, 2.0)
+    for command, used in ((1.2, 1.0), (1.3, 1.5), (1.75, 1.5), (1.8, 2.0)):
+        schedule.set_command(command)
+        assert schedule.v_des == used
+    schedule.set_command(1.5)
+    assert schedule.active == Interpolated(1.0, 2.0, 0.3)
+    assert schedule.metadata["schedule"]["1.5"] == "0.7 x v1.pt + 0.3 x v2.pt"
+    sim = Simulator(SimConfig(seed=3, start_noise_rad=0.01))
+    schedule.reset()
+    for _ in range(20):
+        sim.step(make_targets(schedule.act(O.from_state(sim.state), sim.state.time_s)))
+    obs = O.from_state(sim.state)
+    extra = schedule.prior.observation(obs)
+    x = torch.as_tensor(O.policy_input(obs, extra, None), dtype=torch.float32)
+    with torch.no_grad():
+        low, high = (schedule.policies[v].actor(x).numpy() for v in (1.0, 2.0))
+    with torch.no_grad():
+        got = schedule._output(schedule.active, obs, extra)
+    assert np.allclose(got, 0.7 * low + 0.3 * high, atol=1e-7) and not np.allclose(low, high)
+
+
+@pytest.mark.parametrize("entry, message", [
+    ({"between": [1.0, 2.0], "weight": 1.5}, "weight is 1.5, needs 0 <= weight <= 1"),
+    ({"between": [1.0, 1.5], "weight": 0.5}, "between \\[1.0, 1.5\\] must name two trained"),
+    ({"between": [1.0, 2.0]}, "needs \\{\"between\""),
+    ("v1.pt", "needs \\{\"between\""),
+])
+def test_a_bad_interpolated_entry_is_refused_naming_it(tmp_path, entry, message):
+    from stoch2_policy.schedule import Interpolated
+    path = _interpolated(tmp_path, {1.5: Interpolated(1.0, 2.0, 0.3)})
+    doc = json.loads(path.read_text())
+    doc["interpolated"] = {"1.5": entry}
+    path.write_text(json.dumps(doc))
+    with pytest.raises(ScheduleError, match=f"{path}: interpolated entry .*1.5.*{message}"):
+        read_schedule(path)
+
+
+def test_an_interpolated_entry_must_lie_between_and_not_on_a_trained_speed(tmp_path):
+    from stoch2_policy.schedule import Interpolated
+    with pytest.raises(ScheduleError, match="interpolated entry 2.5 m/s is not between 1 and 2"):
+        _interpolated(tmp_path, {2.5: Interpolated(1.0, 2.0, 0.3)})
+    with pytest.raises(ScheduleError, match="interpolated entry 2 m/s is also a trained speed"):
+        _interpolated(tmp_path, {2.0: Interpolated(1.0, 2.0, 0.3)})
+    assert not (tmp_path / "mixed.schedule.json").exists()  # nothing half-written

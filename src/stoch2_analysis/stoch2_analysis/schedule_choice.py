@@ -73,7 +73,11 @@ def schedule_entries(schedule: str, speeds: list[float], candidates: list[str]
     entries = {}
     for speed in speeds:
         controller.set_command(speed)
-        file = controller.policies[controller.v_des].name
+        entry = controller.entries[controller.v_des]
+        if not hasattr(entry, "name"):
+            raise ValueError(f"{schedule} at {speed:g} m/s runs an interpolated entry "
+                             f"({entry.describe(controller.policies)}), not one policy file")
+        file = entry.name
         entry = by_digest.get(_digest(file))
         if entry is None:
             raise ValueError(f"{schedule} at {speed:g} m/s runs {file}, which is not among "

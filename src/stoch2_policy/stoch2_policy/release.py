@@ -24,7 +24,8 @@ from pathlib import Path
 
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, policy_path
 from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
-from stoch2_policy.schedule import BLEND_S, SUFFIX, read_entries, read_schedule, write_schedule
+from stoch2_policy.schedule import (BLEND_S, SUFFIX, read_entries, read_interpolated,
+                                    read_schedule, write_schedule)
 
 MAX_BYTES = 1 << 20
 
@@ -38,8 +39,9 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
         schedule = policy_path(name)
         entries, blend, commands = _checked_entries(
             schedule, speed, run / ("policy_best.pt" if best else "policy.pt"))
+        interpolated = read_interpolated(schedule) if schedule.exists() else {}
         written = _copy(run, best, schedule.parent / name / f"v{speed:g}.pt")
-        return written + [write_schedule(schedule, entries, blend, commands)]
+        return written + [write_schedule(schedule, entries, blend, commands, interpolated)]
     if name not in RELEASED_POLICIES:
         raise ValueError(f"release name must be one of {sorted(RELEASED_POLICIES)} or "
                          f"{sorted(RELEASED_SCHEDULES)}, got {name}")
@@ -60,8 +62,9 @@ def _checked_entries(schedule: Path, speed: float, source: Path
                                 else ({}, BLEND_S, None))
     trial = schedule.with_name(f".{schedule.name}.check{SUFFIX}")
     try:
+        interpolated = read_interpolated(schedule) if schedule.exists() else {}
         read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}, blend,
-                                     commands))
+                                     commands, interpolated))
     finally:
         trial.unlink(missing_ok=True)
     return ({**entries, speed: f"{schedule.name.removesuffix(SUFFIX)}/v{speed:g}.pt"}, blend,

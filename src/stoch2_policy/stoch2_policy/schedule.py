@@ -21,12 +21,20 @@ outside the trained speeds runs the nearest policy, as a saturated command would
 it the schedule takes commands from its slowest trained speed to its fastest. Loading
 refuses a schedule whose policies disagree on the robot (spine mode and spine torque limit)
 or on the prior, naming the file and the field.
+
+An optional `"interpolated": {"1.5": {"between": [1.0, 2.0], "weight": 0.3}}` adds entries
+between two trained speeds, as gain scheduling interpolates between the controllers of its
+design points: the entry's raw output is (1 - weight) of the slower policy's plus weight of
+the faster one's, through the one prior. A command picks the nearest entry, trained or
+interpolated. The speed a blend runs at is not linear in its weight, so the weight is set
+by measurement (docs/study/ablations/rules.md, thirteenth stop), not from the speeds.
 """
 
 from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -76,20 +84,38 @@ def _torque_limit(meta: dict) -> float | None:
     return (meta.get("env_config") or {}).get("spine_torque_limit_nm")
 
 
+@dataclass(frozen=True)
+class Interpolated:
+    """A schedule entry between two trained speeds: (1 - weight) of the slower one's raw
+    output plus weight of the faster one's."""
+
+    low: float
+    high: float
+    weight: float
+
+    def describe(self, policies: dict) -> str:
+        """e.g. '0.7 x v1.pt + 0.3 x v2.pt'."""
+        return (f"{1.0 - self.weight:g} x {Path(policies[self.low].name).name} + "
+                f"{self.weight:g} x {Path(policies[self.high].name).name}")
+
+
 class ScheduledController:
-    """Fixed-speed policies keyed by their target speed over one prior; the command picks
-    the active actor."""
+    """Fixed-speed policies keyed by their target speed over one prior (and entries
+    interpolated between them); the command picks the active entry."""
 
     def __init__(self, policies: dict[float, object], name: str, blend_s: float = BLEND_S,
-                 commands: tuple[float, float] | None = None):
+                 commands: tuple[float, float] | None = None,
+                 interpolated: dict[float, Interpolated] | None = None):
         if not policies:
             raise ScheduleError(f"{name}: a schedule needs at least one policy")
         self.name = name
         self.policies = dict(sorted(policies.items()))
-        self.speeds = tuple(self.policies)
-        self.commands = check_commands(commands, self.speeds, name)
+        self.interpolated = check_interpolated(interpolated or {}, tuple(self.policies), name)
+        self.entries = dict(sorted({**self.policies, **self.interpolated}.items()))
+        self.speeds = tuple(self.entries)
+        self.commands = check_commands(commands, tuple(self.policies), name)
         self.v_des = self.speeds[-1]
-        self.active = self.policies[self.v_des]
+        self.active = self.entries[self.v_des]
         first = self.active.metadata
         rates = any(p.prior.rate_inputs for p in self.policies.values())
         self.prior = Prior.from_metadata({**first, "rates": rates})
@@ -97,11 +123,12 @@ class ScheduledController:
         dt = rhythm.config.control_dt_s if rhythm else SimConfig().control_dt_s
         self.blend_steps = max(0, round(blend_s / dt))
         self._previous, self._blend_left, self._steps = None, 0, 0
-        self.metadata = {**first, "v_des": self.v_des,
-                         "schedule": {f"{v:g}": p.name for v, p in self.policies.items()}}
+        schedule = {f"{v:g}": (e.describe(self.policies) if isinstance(e, Interpolated)
+                               else e.name) for v, e in self.entries.items()}
+        self.metadata = {**first, "v_des": self.v_des, "schedule": schedule}
 
     def nearest(self, v_des: float) -> float:
-        """The trained speed the schedule uses for command `v_des` (ties: the slower)."""
+        """The entry's speed the schedule uses for command `v_des` (ties: the slower)."""
         return min(self.speeds, key=lambda v: (abs(v - v_des), v))
 
     def set_command(self, v_des: float) -> None:
@@ -113,10 +140,10 @@ class ScheduledController:
             raise ValueError(f"commanded speed {v_des:g} m/s is outside the range [{lo:g}, "
                              f"{hi:g}] schedule {self.name} covers")
         speed = self.nearest(v_des)
-        if self.policies[speed] is not self.active:
+        if self.entries[speed] is not self.active:
             if self._steps > 0:  # the bound is running: crossfade (before it: at once)
                 self._previous, self._blend_left = self.active, self.blend_steps
-            self.active = self.policies[speed]
+            self.active = self.entries[speed]
         self.v_des = speed
         self.metadata["v_des"] = speed
 
@@ -141,6 +168,10 @@ class ScheduledController:
     def _output(self, policy, observation: np.ndarray, extra: np.ndarray) -> np.ndarray:
         """One entry's output; `extra` is the schedule prior's inputs, without the rates
         for an entry that does not take them."""
+        if isinstance(policy, Interpolated):
+            low = self._output(self.policies[policy.low], observation, extra)
+            high = self._output(self.policies[policy.high], observation, extra)
+            return (1.0 - policy.weight) * low + policy.weight * high
         if self.prior.rate_inputs and not policy.prior.rate_inputs:
             extra = extra[:len(extra) - len(O.RATE_NAMES)]
         x = torch.as_tensor(O.policy_input(observation, extra, None), dtype=torch.float32)
@@ -159,6 +190,45 @@ def check_commands(commands, speeds: tuple[float, ...], name: str) -> tuple[floa
                             f"0 < lo <= {speeds[0]:g} (the slowest trained speed) and "
                             f"hi >= {speeds[-1]:g} (the fastest)")
     return float(commands[0]), float(commands[1])
+
+
+def check_interpolated(interpolated: dict[float, Interpolated], trained: tuple[float, ...],
+                       name: str) -> dict[float, Interpolated]:
+    """Interpolated entries checked against the trained speeds; ScheduleError naming the
+    entry when one is not strictly between two trained speeds or its weight not in [0, 1]."""
+    for speed, entry in interpolated.items():
+        where = f"{name}: interpolated entry {speed:g} m/s"
+        if speed in trained:
+            raise ScheduleError(f"{where} is also a trained speed")
+        if entry.low not in trained or entry.high not in trained:
+            raise ScheduleError(f"{where}: between {[entry.low, entry.high]} must name two "
+                                f"trained speeds of {list(trained)}")
+        if not entry.low < speed < entry.high:
+            raise ScheduleError(f"{where} is not between {entry.low:g} and {entry.high:g}")
+        if not (is_real(entry.weight) and 0.0 <= entry.weight <= 1.0):
+            raise ScheduleError(f"{where}: weight is {entry.weight!r}, needs 0 <= weight <= 1")
+    return dict(sorted(interpolated.items()))
+
+
+def read_interpolated(path: Path) -> dict[float, Interpolated]:
+    """A schedule file's interpolated entries ({} when it names none), checked for form;
+    ScheduleError naming what is wrong (read_entries has checked the rest)."""
+    path = Path(path)
+    doc = json.loads(path.read_text())
+    raw = doc.get("interpolated", {})
+    if not isinstance(raw, dict):
+        raise ScheduleError(f"{path}: interpolated must map speeds to entries")
+    out = {}
+    for key, entry in raw.items():
+        speed = _speed(key, path)
+        between = entry.get("between") if isinstance(entry, dict) else None
+        weight = entry.get("weight") if isinstance(entry, dict) else None
+        if not (isinstance(between, list) and len(between) == 2
+                and all(is_real(v) for v in between) and is_real(weight)):
+            raise ScheduleError(f"{path}: interpolated entry {key!r} is {entry!r}, needs "
+                                '{"between": [slower, faster], "weight": w}')
+        out[speed] = Interpolated(float(between[0]), float(between[1]), float(weight))
+    return out
 
 
 def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, float] | None]:
@@ -224,17 +294,22 @@ def read_schedule(path: Path) -> ScheduledController:
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
                                     f" against {_torque_limit(first[1])!r}")
         policies[speed] = policy
-    return ScheduledController(policies, str(path), blend, commands)
+    return ScheduledController(policies, str(path), blend, commands, read_interpolated(path))
 
 
 def write_schedule(path: Path, files: dict[float, str], blend_s: float = BLEND_S,
-                   commands: tuple[float, float] | None = None) -> Path:
+                   commands: tuple[float, float] | None = None,
+                   interpolated: dict[float, Interpolated] | None = None) -> Path:
     """Write a schedule of `files` (speed -> file relative to the schedule's folder) taking
-    `commands` (None: its trained speeds' range)."""
+    `commands` (None: its trained speeds' range), with `interpolated` entries if any."""
     doc = {"format": SCHEDULE_FORMAT, "blend_s": blend_s,
            "policies": {f"{v:g}": str(f) for v, f in sorted(files.items())}}
     if commands is not None:
         doc["commands"] = [float(v) for v in check_commands(commands, tuple(sorted(files)),
                                                             str(path))]
+    if interpolated:
+        check_interpolated(interpolated, tuple(sorted(files)), str(path))
+        doc["interpolated"] = {f"{v:g}": {"between": [e.low, e.high], "weight": e.weight}
+                               for v, e in sorted(interpolated.items())}
     Path(path).write_text(json.dumps(doc, indent=2) + "\n")
     return Path(path)
