@@ -24,8 +24,14 @@ from pathlib import Path
 
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, policy_path
 from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
-from stoch2_policy.schedule import (BLEND_S, SUFFIX, read_entries, read_interpolated,
-                                    read_schedule, write_schedule)
+from stoch2_policy.schedule import (
+    BLEND_S,
+    SUFFIX,
+    read_entries,
+    read_interpolated,
+    read_schedule,
+    write_schedule,
+)
 
 MAX_BYTES = 1 << 20
 
