@@ -67,6 +67,7 @@ def schedule_entries(schedule: str, speeds: list[float], candidates: list[str]
     """For each speed, the candidate whose bytes are the schedule's policy at that command;
     ValueError when none is."""
     from stoch2_policy.controllers import make_controller
+    from stoch2_policy.schedule import Interpolated
 
     controller = make_controller(schedule)
     by_digest = {_digest(Path(c)): c for c in candidates}
@@ -74,7 +75,7 @@ def schedule_entries(schedule: str, speeds: list[float], candidates: list[str]
     for speed in speeds:
         controller.set_command(speed)
         entry = controller.entries[controller.v_des]
-        if not hasattr(entry, "name"):
+        if isinstance(entry, Interpolated):
             raise ValueError(f"{schedule} at {speed:g} m/s runs an interpolated entry "
                              f"({entry.describe(controller.policies)}), not one policy file")
         file = entry.name

@@ -23,11 +23,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from stoch2_policy.checks import check_score
 from stoch2_policy.policy_file import export_policy
 from stoch2_policy.ppo import ActorCritic
+from stoch2_policy.runner import read_checkpoint
 from stoch2_policy.train_config import config_from_dict
 from stoch2_policy.workers import RolloutWorkers, actor_weights
 
@@ -45,7 +45,7 @@ class PickConfig:
 
 
 def _model(checkpoint: Path) -> tuple[ActorCritic, dict]:
-    ckpt = torch.load(checkpoint, map_location="cpu", weights_only=True)
+    ckpt = read_checkpoint(checkpoint)
     return ActorCritic.from_state_dict(ckpt["model"]), ckpt
 
 

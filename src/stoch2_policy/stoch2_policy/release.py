@@ -24,14 +24,7 @@ from pathlib import Path
 
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, policy_path
 from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
-from stoch2_policy.schedule import (
-    BLEND_S,
-    SUFFIX,
-    read_entries,
-    read_interpolated,
-    read_schedule,
-    write_schedule,
-)
+from stoch2_policy.schedule import BLEND_S, SUFFIX, read_entries, read_schedule, write_schedule
 
 MAX_BYTES = 1 << 20
 
@@ -43,9 +36,8 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
         if speed is None:
             raise ValueError(f"{name} is a speed schedule: give the --speed it runs the policy at")
         schedule = policy_path(name)
-        entries, blend, commands = _checked_entries(
+        entries, blend, commands, interpolated = _checked_entries(
             schedule, speed, run / ("policy_best.pt" if best else "policy.pt"))
-        interpolated = read_interpolated(schedule) if schedule.exists() else {}
         written = _copy(run, best, schedule.parent / name / f"v{speed:g}.pt")
         return written + [write_schedule(schedule, entries, blend, commands, interpolated)]
     if name not in RELEASED_POLICIES:
@@ -57,24 +49,23 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
 
 
 def _checked_entries(schedule: Path, speed: float, source: Path
-                     ) -> tuple[dict[float, str], float, tuple[float, float] | None]:
-    """The schedule's entries with `source` as `speed`'s, its blend_s and command range,
-    after checking (before anything is written) that it was trained at that speed and
-    agrees with the other entries and the range."""
+                     ) -> tuple[dict[float, str], float, tuple[float, float] | None, dict]:
+    """The schedule's entries with `source` as `speed`'s, its blend_s, command range and
+    interpolated entries, after checking (before anything is written) that it was trained at
+    that speed and agrees with the other entries and the range."""
     _, meta = read_policy(source)
     if float(meta.get("v_des", float("nan"))) != speed:
         raise ValueError(f"{source} was trained at v_des {meta.get('v_des')!r}, not {speed:g}")
-    entries, blend, commands = (read_entries(schedule) if schedule.exists()
-                                else ({}, BLEND_S, None))
+    entries, blend, commands, interpolated = (read_entries(schedule) if schedule.exists()
+                                              else ({}, BLEND_S, None, {}))
     trial = schedule.with_name(f".{schedule.name}.check{SUFFIX}")
     try:
-        interpolated = read_interpolated(schedule) if schedule.exists() else {}
         read_schedule(write_schedule(trial, {**entries, speed: str(source.resolve())}, blend,
                                      commands, interpolated))
     finally:
         trial.unlink(missing_ok=True)
     return ({**entries, speed: f"{schedule.name.removesuffix(SUFFIX)}/v{speed:g}.pt"}, blend,
-            commands)
+            commands, interpolated)
 
 
 def _copy(run: Path, best: bool, target: Path) -> list[Path]:

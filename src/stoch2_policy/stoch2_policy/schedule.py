@@ -110,8 +110,8 @@ class ScheduledController:
             raise ScheduleError(f"{name}: a schedule needs at least one policy")
         self.name = name
         self.policies = dict(sorted(policies.items()))
-        self.interpolated = check_interpolated(interpolated or {}, tuple(self.policies), name)
-        self.entries = dict(sorted({**self.policies, **self.interpolated}.items()))
+        interpolated = check_interpolated(interpolated or {}, tuple(self.policies), name)
+        self.entries = dict(sorted({**self.policies, **interpolated}.items()))
         self.speeds = tuple(self.entries)
         self.commands = check_commands(commands, tuple(self.policies), name)
         self.v_des = self.speeds[-1]
@@ -210,12 +210,11 @@ def check_interpolated(interpolated: dict[float, Interpolated], trained: tuple[f
     return dict(sorted(interpolated.items()))
 
 
-def read_interpolated(path: Path) -> dict[float, Interpolated]:
-    """A schedule file's interpolated entries ({} when it names none), checked for form;
-    ScheduleError naming what is wrong (read_entries has checked the rest)."""
-    path = Path(path)
-    doc = json.loads(path.read_text())
-    raw = doc.get("interpolated", {})
+def _interpolated(raw, path: Path) -> dict[float, Interpolated]:
+    """A schedule document's "interpolated" field ({} when absent), checked for form;
+    ScheduleError naming what is wrong."""
+    if raw is None:
+        return {}
     if not isinstance(raw, dict):
         raise ScheduleError(f"{path}: interpolated must map speeds to entries")
     out = {}
@@ -231,10 +230,11 @@ def read_interpolated(path: Path) -> dict[float, Interpolated]:
     return out
 
 
-def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, float] | None]:
-    """A schedule file's entries (speed -> file as written), blend_s and command range (None
-    when the file names none), checked for form only (no policy is loaded); ScheduleError
-    naming what is wrong."""
+def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, float] | None,
+                                      dict[float, Interpolated]]:
+    """A schedule file's entries (speed -> file as written), blend_s, command range (None
+    when the file names none) and interpolated entries ({} when none), checked for form only
+    (no policy is loaded); ScheduleError naming what is wrong."""
     path = Path(path)
     try:
         doc = json.loads(path.read_text())
@@ -258,7 +258,7 @@ def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, floa
     commands = doc.get("commands")
     if commands is not None:
         commands = check_commands(commands, tuple(sorted(entries)), str(path))
-    return entries, float(blend), commands
+    return entries, float(blend), commands, _interpolated(doc.get("interpolated"), path)
 
 
 def read_schedule(path: Path) -> ScheduledController:
@@ -266,7 +266,7 @@ def read_schedule(path: Path) -> ScheduledController:
     from stoch2_policy.policy_file import PolicyFileError, load_policy
 
     path = Path(path)
-    entries, blend, commands = read_entries(path)
+    entries, blend, commands, interpolated = read_entries(path)
     policies, first = {}, None
     for speed, file in entries.items():
         try:
@@ -294,7 +294,7 @@ def read_schedule(path: Path) -> ScheduledController:
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
                                     f" against {_torque_limit(first[1])!r}")
         policies[speed] = policy
-    return ScheduledController(policies, str(path), blend, commands, read_interpolated(path))
+    return ScheduledController(policies, str(path), blend, commands, interpolated)
 
 
 def write_schedule(path: Path, files: dict[float, str], blend_s: float = BLEND_S,
