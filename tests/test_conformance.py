@@ -201,7 +201,14 @@ def test_bad_commands_are_refused_and_the_driver_keeps_publishing(driver, kind):
 
 
 def test_bad_commands_are_logged(driver):
-    _, _, log = driver
+    # its own bad command: under pytest-xdist the tests above may run on another worker,
+    # with another driver, and the log line reaches the file a moment after the send
+    harness, _, log = driver
+    pos = np.zeros(R.NUM_MOTORS)
+    pos[2] = np.nan
+    stamp = _stamp(harness.received[I.JOINT_STATES.name][-1][1])
+    harness.send(list(NAMES), pos, stamp_ns=stamp)
+    harness.wait_for(lambda: "rejected command" in log.read_text(), 5.0)
     text = log.read_text()
     assert "rejected command" in text, text[-2000:]
 
