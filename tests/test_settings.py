@@ -185,3 +185,44 @@ def test_parameters_carry_descriptors_and_refuse_changes_that_would_be_ignored()
         policy.destroy_node()
     finally:
         rclpy.shutdown(context=context)
+
+
+def test_the_recorder_keeps_a_backlog_deeper_than_the_topic_depth(tmp_path):
+    """A take that comes late (a loaded machine, a fast lockstep graph) must find every state
+    published since the last one, not the newest QoS-depth (100) of them."""
+    import time
+
+    import rclpy
+    from rclpy.duration import Duration
+    from sensor_msgs.msg import JointState
+
+    from stoch2_analysis.bag_reader import read_bag
+    from stoch2_analysis.recorder_node import READER_DEPTH, RecorderNode
+    from stoch2_sim.ros_node import qos_profile
+
+    bag, count = tmp_path / "bag", 600
+    assert I.JOINT_STATES.qos.depth < count <= READER_DEPTH
+    rclpy.init(args=["--ros-args", "-p", f"out:={bag}", "-p", "topics:=[/joint_states]"])
+    try:
+        recorder = RecorderNode()  # never spun here: nothing is taken until finish()
+        source = rclpy.create_node("backlog_source")
+        pub = source.create_publisher(JointState, I.JOINT_STATES.name,
+                                      qos_profile(I.JOINT_STATES.qos))
+        deadline = time.monotonic() + 10.0
+        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        msg = JointState(name=list(R.MOTOR_JOINTS), position=[0.0] * R.NUM_MOTORS)
+        for k in range(count):
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(k * 10_000_000, 10**9)
+            pub.publish(msg)
+            if k % 50 == 49:
+                time.sleep(0.02)  # 2 500 states a second, about a lockstep graph's pace
+        pub.wait_for_all_acked(Duration(seconds=10.0))
+        recorder.finish()
+        source.destroy_node()
+        recorder.destroy_node()
+    finally:
+        rclpy.shutdown()
+    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+              for _, m in read_bag(bag)[I.JOINT_STATES.name]]
+    assert stamps == [k * 10_000_000 for k in range(count)]

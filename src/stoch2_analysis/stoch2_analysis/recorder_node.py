@@ -4,7 +4,7 @@
 
 Raw subscriptions hand over the serialized CDR bytes, written as they are (no decoding on
 the hot path). The subscriptions sit on a second node that no executor spins: DDS queues
-what arrives (each topic's QoS depth) and a timer takes everything every poll_period_s,
+what arrives (READER_DEPTH messages a topic) and a timer takes everything every poll_period_s,
 stamped with the time DDS received it, so the recorder does not wake and run a callback
 for each of the five messages of every control step on the cores the control loop needs
 (docs/interfaces.md, "Where a lockstep step goes"). Chunks are flushed every
@@ -20,6 +20,7 @@ from __future__ import annotations
 import signal
 import sys
 import time
+from dataclasses import replace
 
 import rclpy
 from rclpy.node import Node
@@ -28,15 +29,22 @@ from stoch2_analysis.bag_writer import BagWriteError, BagWriter
 from stoch2_sim import interfaces as I
 from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
 
+READER_DEPTH = 2000
+"""[messages] history of each of the recorder's readers. The contract's depth (100: 1 s at
+100 Hz) is what the publishers keep; a reader that takes in batches needs room for its own
+delays as well, and a lockstep graph on this machine publishes 500-700 states a second, so a
+take 0.2 s late lost the oldest of 100 (seen once in make test). Depth is not part of QoS
+matching; the bag records the topic's own profile."""
+
 DEFAULTS = {
     "out": "bag",  # bag directory (must not exist or be empty)
     "topics": [t.name for t in I.TOPICS],  # contract topics, or 'name=pkg/msg/Type'
     "flush_period_s": 1.0,  # [s] wall time between chunk flushes
     "compression": "zstd",  # 'zstd' or 'lz4'
-    "poll_period_s": 0.02,  # [s] wall time between takes of what arrived (< depth / rate)
+    "poll_period_s": 0.02,  # [s] wall time between takes (< READER_DEPTH / message rate)
 }
 SPECS = {"poll_period_s": I.ParamSpec("[s] wall time between takes of what the subscriptions "
-                                      "queued; keep it under QoS depth / message rate",
+                                      "queued; keep it under READER_DEPTH / message rate",
                                       1e-3, 1.0)}
 
 
@@ -65,8 +73,8 @@ class RecorderNode(Node):
         for t in topics:
             self.writer.add_topic(t.name, t.msg_type, t.qos)
             self.subs.append((t.name, self.readers.create_subscription(
-                I.message_class(t.msg_type), t.name, _never_called, qos_profile(t.qos),
-                raw=True)))
+                I.message_class(t.msg_type), t.name, _never_called,
+                qos_profile(replace(t.qos, depth=max(t.qos.depth, READER_DEPTH))), raw=True)))
         self.create_timer(params["poll_period_s"], self._take)
         self.create_timer(params["flush_period_s"], self._flush)
         self.get_logger().info(f"recording {[t.name for t in topics]} to {params['out']}")
