@@ -55,8 +55,10 @@ from stoch2_policy.lateral import LateralConfig
 from stoch2_sim import robot as R
 from stoch2_sim.config import check_pushes
 
-LATERAL_SETTINGS = tuple(f.name for f in fields(LateralConfig) if f.name != "control_dt_s")
-"""The stabiliser settings --lateral may replace (its control period is the robot's)."""
+LATERAL_SETTINGS = tuple(f.name for f in fields(LateralConfig)
+                         if f.name not in ("control_dt_s", "steer_residual"))
+"""The stabiliser settings --lateral may replace (its control period is the robot's; the
+steering output's size is part of the policy's layout)."""
 
 
 def parse_lateral(items: list[str]) -> dict[str, float]:

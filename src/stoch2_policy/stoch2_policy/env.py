@@ -4,7 +4,12 @@ Reward (the study's): r = w_vel * exp(-(v - v_des)^2 / (2 sigma^2)) - w_E * dE, 
 w_vel * N(v_des, sigma^2) * sigma * sqrt(2 pi), with dE = sum |tau * omega| dt over the
 10 motors during the control step (summed at physics rate by the simulator). With
 w_pitch > 0 (not the study's; 0 by default) a pitch term - w_pitch * pitch^2 [rad] is
-added: the 60 s falls of the lateral policies are pitch-overs (docs/learning.md).
+added: the 60 s falls of the lateral policies are pitch-overs (docs/learning.md). With
+w_heading > 0 (not the study's; 0 by default) a heading term - w_heading * min(e^2,
+heading_cap_rad^2) is added, e the yaw since the episode's first step (the lateral
+stabiliser's reference): for a policy with a steering output (lateral_steer_residual),
+which can act on it. The cap keeps a turned robot's reward from going negative, which
+would make a fall the better end of an episode.
 
 Training episodes end when the robot falls (robot.is_fallen: |pitch| > 35 deg, |roll| >
 30 deg or the body low), or, with `terminate_pitch_deg` / `terminate_roll_deg` set below
@@ -42,7 +47,7 @@ from stoch2_policy import action as A
 from stoch2_policy import observation as O
 from stoch2_policy.controllers import STAND_ACTION
 from stoch2_policy.gait import BoundGait
-from stoch2_policy.lateral import LateralConfig
+from stoch2_policy.lateral import STEER_NAMES, LateralConfig
 from stoch2_policy.prior import PRIORS, RHYTHM_NAMES, Prior
 from stoch2_policy.rhythm import RhythmConfig
 from stoch2_sim import robot as R
@@ -81,6 +86,10 @@ class EnvConfig:
     lateral_kp_yaw: float = 0.0  # [1/rad]
     lateral_kd_yaw: float = 0.0  # [s/rad]
     lateral_ki_yaw: float = 0.0  # [1/(rad s)] heading integral (0: the PD law)
+    lateral_steer_residual: float = 0.0  # the policy's own steering output adds up to this
+    #                                      to the heading law's (0: no such output)
+    w_heading: float = 0.0  # [1/rad^2] weight of the heading penalty (not the study's; 0: off)
+    heading_cap_rad: float = 0.5  # [rad] the penalty stops growing past this heading error
     terminate_pitch_deg: float = R.FALL_PITCH_DEG  # [deg] training episodes end past this
     #                                                |pitch| (default: the fall criterion)
     terminate_roll_deg: float = R.FALL_ROLL_DEG  # [deg] and past this |roll|
@@ -101,6 +110,10 @@ class EnvConfig:
             if not (is_real(value) and 0.0 < value <= fall_deg):
                 raise ValueError(f"{name} must be in (0, {fall_deg:g}] (the robot falls "
                                  f"past {fall_deg:g} deg), got {value!r}")
+        for name in ("w_heading", "heading_cap_rad"):
+            if not (is_real(getattr(self, name)) and getattr(self, name) >= 0.0):
+                raise ValueError(f"{name} must be a finite number >= 0, got "
+                                 f"{getattr(self, name)!r}")
         if not (is_real(self.stand_start_prob) and 0.0 <= self.stand_start_prob <= 1.0):
             raise ValueError(f"stand_start_prob must be in [0, 1], got {self.stand_start_prob!r}")
         if not (is_real(self.stand_start_min_s) and is_real(self.stand_start_max_s)
@@ -135,12 +148,14 @@ class EnvConfig:
 
     @property
     def action_names(self) -> tuple[str, ...]:
-        """What each policy output drives: the 5-D action [+ the rhythm's two]."""
-        return A.ACTION_NAMES + (RHYTHM_NAMES if self.prior == "rhythm" else ())
+        """What each policy output drives: the 5-D action [+ the rhythm's two] [+ the
+        steering output]."""
+        return (A.ACTION_NAMES + (RHYTHM_NAMES if self.prior == "rhythm" else ())
+                + (STEER_NAMES if self.lateral_steer_residual > 0 else ()))
 
     @property
     def action_dim(self) -> int:
-        """Policy output size: 5, or 7 for 'rhythm'."""
+        """Policy output size: 5, or 7 for 'rhythm'; one more with a steering output."""
         return len(self.action_names)
 
     def prior_gait(self) -> BoundGait | None:
@@ -160,15 +175,17 @@ class EnvConfig:
         lateral = LateralConfig(kp_roll_m_per_rad=self.lateral_kp_roll,
                                 kd_roll_m_s_per_rad=self.lateral_kd_roll,
                                 kp_yaw=self.lateral_kp_yaw, kd_yaw_s=self.lateral_kd_yaw,
-                                ki_yaw_per_s=self.lateral_ki_yaw, **dt)
+                                ki_yaw_per_s=self.lateral_ki_yaw,
+                                steer_residual=self.lateral_steer_residual, **dt)
         return Prior(self.prior, self.residual_scale, self.prior_gait(), rhythm, lateral,
                      self.observe_rates, control_dt_s)
 
 
 def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
-                 v_des: float | None = None, pitch_rad: float = 0.0) -> dict[str, float]:
+                 v_des: float | None = None, pitch_rad: float = 0.0,
+                 heading_rad: float = 0.0) -> dict[str, float]:
     """The study's reward as named, weighted terms (their sum is the reward), and the
-    pitch penalty when config.w_pitch > 0.
+    pitch and heading penalties when config.w_pitch or config.w_heading > 0.
 
     v_des: the current target speed (default config.v_des)."""
     v_des = config.v_des if v_des is None else v_des
@@ -176,6 +193,8 @@ def reward_terms(speed_mps: float, energy_j: float, config: EnvConfig,
     terms = {"velocity": config.w_vel * float(velocity), "energy": -config.w_energy * energy_j}
     if config.w_pitch > 0.0:
         terms["pitch"] = -config.w_pitch * pitch_rad**2
+    if config.w_heading > 0.0:
+        terms["heading"] = -config.w_heading * min(heading_rad**2, config.heading_cap_rad**2)
     return terms
 
 
@@ -224,6 +243,7 @@ class Stoch2BoundEnv(gym.Env):
             for _ in range(stand_steps):
                 state = self._sim.step(stand)
         self._t0 = state.time_s
+        self._yaw0 = rpy_of(state.imu_orientation)[2]  # the heading penalty's reference
         self._prior.reset()
         self._steps = 0
         self._x = float(state.base_position[0])
@@ -263,10 +283,11 @@ class Stoch2BoundEnv(gym.Env):
         x = float(state.base_position[0])
         speed = (x - self._x) / sim.config.control_dt_s
         self._x = x
-        roll, pitch = 0.0, 0.0
-        if self.config.w_pitch > 0.0 or self._margin:
-            roll, pitch, _ = rpy_of(state.imu_orientation)
-        terms = reward_terms(speed, state.energy_j, self.config, self.v_des, pitch)
+        roll, pitch, heading = 0.0, 0.0, 0.0
+        if self.config.w_pitch > 0.0 or self._margin or self.config.w_heading > 0.0:
+            roll, pitch, yaw = rpy_of(state.imu_orientation)
+            heading = (yaw - self._yaw0 + math.pi) % (2.0 * math.pi) - math.pi
+        terms = reward_terms(speed, state.energy_j, self.config, self.v_des, pitch, heading)
         fell = R.is_fallen(state.imu_orientation, state.base_position[2])
         terminated = fell or bool(self._margin and (abs(pitch) > self._margin[0]
                                                     or abs(roll) > self._margin[1]))

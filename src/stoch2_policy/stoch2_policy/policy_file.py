@@ -17,6 +17,7 @@ from torch import nn
 
 from stoch2_policy import observation as O
 from stoch2_policy.gait import BoundGait
+from stoch2_policy.lateral import STEER_NAMES
 from stoch2_policy.ppo import ActorCritic, Normalizer, mlp
 from stoch2_policy.prior import Prior
 from stoch2_sim import robot as R
@@ -216,13 +217,28 @@ def load_policy(path: Path) -> PolicyController:
     return PolicyController(actor, meta, str(path))
 
 
+def _grown_shapes(state: dict, obs_dim: int, act_dim: int) -> list[tuple[int, ...]]:
+    """The shapes of actor state dict `state` with `obs_dim` inputs and `act_dim` outputs."""
+    keys = list(state)
+    shapes = []
+    for k in keys:
+        shape = list(state[k].shape)
+        if k == keys[0]:  # the first layer's weight: (hidden, inputs)
+            shape[1] = obs_dim
+        if k in keys[-2:]:  # the last layer's weight and bias: outputs first
+            shape[0] = act_dim
+        shapes.append(tuple(shape))
+    return shapes
+
+
 def gait_metadata(gait: BoundGait | None) -> dict | None:
     """The prior gait as JSON-able metadata."""
     return asdict(gait) if gait is not None else None
 
 
 def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float] | None,
-               obs_names: tuple[str, ...] | None = None) -> dict:
+               obs_names: tuple[str, ...] | None = None,
+               action_names: tuple[str, ...] | None = None) -> dict:
     """Load a released policy's actor and normaliser into `model` (its critic stays new).
 
     When `model` takes inputs the file does not, after the file's own (the speed command,
@@ -230,12 +246,20 @@ def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float
     taken to be the command), they enter through new zero weights, so the loaded
     behaviour is unchanged at first. Their normaliser statistics start at those of a
     uniform draw over `command_range` for the command, and at mean 0, variance 1 (the
-    scaled rates' own order) for the rates. Returns the file's metadata."""
+    scaled rates' own order) for the rates.
+
+    A run may also add the steering output after the file's outputs (`action_names`, the
+    run's output names): its row of the last layer starts at zero, so the policy first
+    steers by the law alone (tanh(0) = 0). Returns the file's metadata."""
     actor, meta = read_policy(path)
     old_dim, new_dim = meta["obs_dim"], model.normalizer.mean.shape[0]
-    if model.log_std.shape[0] != meta["action_dim"]:
-        raise PolicyFileError(f"policy file {path}: has {meta['action_dim']} outputs, this run "
-                              f"{model.log_std.shape[0]}")
+    old_out, new_out = meta["action_dim"], model.log_std.shape[0]
+    outputs = list(action_names) if action_names is not None else list(meta["action_names"])
+    added = outputs[old_out:]
+    if (new_out < old_out or outputs[:old_out] != list(meta["action_names"])
+            or len(outputs) != new_out or any(n not in STEER_NAMES for n in added)):
+        raise PolicyFileError(f"policy file {path}: has {old_out} outputs, this run {new_out}"
+                              f" (a run may only add the steering output after the file's)")
     old_names = list(meta["obs_names"])
     names = list(obs_names) if obs_names is not None else (
         old_names + list(O.COMMAND_NAMES) * (new_dim - old_dim))
@@ -250,14 +274,18 @@ def warm_start(model: ActorCritic, path: Path, command_range: tuple[float, float
         raise PolicyFileError(f"policy file {path}: this run adds input {unknown[0]!r}, which "
                               f"a warm start cannot fill")
     targets = model.actor.state_dict()  # views of model's parameters
+    if [tuple(v.shape) for v in targets.values()] != _grown_shapes(actor.actor.state_dict(),
+                                                                  new_dim, new_out):
+        raise PolicyFileError(f"policy file {path}: hidden layers {meta['hidden']} differ "
+                              f"from this run's")
     with torch.no_grad():
         for name, param in actor.actor.state_dict().items():
             target = targets[name]
             if target.shape == param.shape:
                 target.copy_(param)
-            else:  # first layer: extra input columns
+            else:  # first layer: extra input columns; last layer: extra output rows
                 target.zero_()
-                target[:, :old_dim] = param
+                target[tuple(slice(0, n) for n in param.shape)] = param
         model.normalizer.mean[:old_dim] = actor.normalizer.mean
         model.normalizer.var[:old_dim] = actor.normalizer.var
         for k, name in enumerate(extra, start=old_dim):

@@ -12,6 +12,8 @@ a Prior and call it once per control step. Output layouts (k = output_dim):
 
 A prior may carry the lateral stabiliser (lateral.py): its physical action is then 7-D,
 the five and the left-right differentials the stabiliser takes from the observation.
+A stabiliser with `steer_residual` adds one policy output after the others,
+`lateral.steer_residual` in [-1, 1], which adds to the heading law's steering.
 A prior with `rates` also gives the policy the body's roll, pitch and yaw rates,
 differences of the observation's Euler angles over one control period (controller state
 like the phase: the env, the in-process evaluation and policy_node see the same
@@ -28,7 +30,7 @@ import numpy as np
 from stoch2_policy import action as A
 from stoch2_policy import observation as O
 from stoch2_policy.gait import BoundGait
-from stoch2_policy.lateral import LATERAL_ADDED, QUAT, LateralConfig, LateralStabilizer
+from stoch2_policy.lateral import LATERAL_ADDED, QUAT, STEER_NAMES, LateralConfig, LateralStabilizer
 from stoch2_policy.rhythm import RhythmConfig, RhythmGenerator
 from stoch2_sim.config import SimConfig, is_real
 from stoch2_sim.geometry import rpy_of
@@ -80,9 +82,15 @@ class Prior:
         self._last_rpy: tuple[float, float, float] | None = None
 
     @property
+    def steers(self) -> bool:
+        """Whether the policy has a steering output (the last one)."""
+        return self.lateral is not None and self.lateral.config.steers
+
+    @property
     def output_names(self) -> tuple[str, ...]:
         """What each policy output drives."""
-        return A.ACTION_NAMES + (RHYTHM_NAMES if self.rhythm else ())
+        return (A.ACTION_NAMES + (RHYTHM_NAMES if self.rhythm else ())
+                + (STEER_NAMES if self.steers else ()))
 
     @property
     def output_dim(self) -> int:
@@ -96,6 +104,9 @@ class Prior:
             c = self.rhythm.config
             low += [c.frequency_min_hz, c.stride_min]
             high += [c.frequency_max_hz, c.stride_max]
+        if self.steers:
+            low.append(-self.lateral.config.steer_residual)
+            high.append(self.lateral.config.steer_residual)
         return [float(v) for v in low], [float(v) for v in high]
 
     @property
@@ -146,6 +157,8 @@ class Prior:
             return physical
         if observation is None:
             raise ValueError("a prior with the lateral stabiliser needs the observation")
+        if self.steers:
+            return self.lateral.extend(physical, observation, output[-1])
         return self.lateral.extend(physical, observation)
 
     def _sagittal(self, output: np.ndarray, time_s: float) -> np.ndarray:
@@ -155,6 +168,8 @@ class Prior:
                              f"{self.kind!r}, got shape {out.shape}")
         if not np.all(np.isfinite(out)):
             raise ValueError(f"policy output: values must be finite, got {out.tolist()}")
+        if self.steers:  # the steering output is the lateral stabiliser's (Prior.action)
+            out = out[:-1]
         if self.kind == "none":
             return A.compose(out, None, 0.0)
         if self.kind == "scripted":

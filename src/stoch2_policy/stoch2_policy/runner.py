@@ -138,7 +138,7 @@ class Runner:
             command_range = ((config.env.v_des_min, config.env.v_des_max)
                              if config.env.speed_command else None)
             meta = warm_start(self.model, policy_path(config.init_from), command_range,
-                              config.env.obs_names)
+                              config.env.obs_names, config.env.action_names)
             self.progress["init_from"] = json.dumps(_init_record(config.init_from, meta))
         self.ppo = PPO(self.model, config.ppo)
         if resuming:

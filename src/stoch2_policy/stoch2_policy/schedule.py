@@ -42,7 +42,7 @@ import torch
 
 from stoch2_policy import observation as O
 from stoch2_policy.controllers import SCHEDULE_SUFFIX as SUFFIX  # noqa: F401  (re-exported)
-from stoch2_policy.lateral import LATERAL_ADDED
+from stoch2_policy.lateral import LATERAL_ADDED, STEER_NAMES
 from stoch2_policy.prior import Prior
 from stoch2_sim.config import SimConfig, is_real
 
@@ -52,18 +52,26 @@ SHARED = ("spine", "prior", "residual_scale", "gait", "generator", "lateral", "o
           "action_names")
 """Metadata every policy of a schedule must share (the robot, the prior, the layouts; the
 body-rate inputs may differ between entries: the schedule's prior computes them for those
-that take them)."""
+that take them; so may the steering output: an entry without one steers by the law alone,
+and the entries that have one must agree on its steer_residual)."""
 
 
 def _shared(meta: dict, field: str):
-    """meta[field] as the SHARED check compares it (obs_names without the rate inputs; a
-    lateral entry with the fields that files from before them lack at their defaults)."""
+    """meta[field] as the SHARED check compares it (obs_names without the rate inputs,
+    action_names without the steering output; a lateral entry without steer_residual and
+    with the fields that files from before them lack at their defaults)."""
     value = meta.get(field)
     if field == "obs_names" and isinstance(value, list):
         return [n for n in value if n not in O.RATE_NAMES]
+    if field == "action_names" and isinstance(value, list):
+        return [n for n in value if n not in STEER_NAMES]
     if field == "lateral" and isinstance(value, dict):
-        return {**LATERAL_ADDED, **value}
+        return {**LATERAL_ADDED, **value, "steer_residual": 0.0}
     return value
+
+
+def _steer_residual(meta: dict) -> float:
+    return float((meta.get("lateral") or {}).get("steer_residual", 0.0))
 
 
 class ScheduleError(ValueError):
@@ -118,7 +126,14 @@ class ScheduledController:
         self.active = self.entries[self.v_des]
         first = self.active.metadata
         rates = any(p.prior.rate_inputs for p in self.policies.values())
-        self.prior = Prior.from_metadata({**first, "rates": rates})
+        prior = {**first, "rates": rates}
+        steering = {_steer_residual(p.metadata) for p in self.policies.values()} - {0.0}
+        if len(steering) > 1:
+            raise ScheduleError(f"{name}: its steering policies differ in "
+                                f"lateral.steer_residual: {sorted(steering)}")
+        if steering:  # entries without the output give 0: the law's steering, to the bit
+            prior["lateral"] = {**first["lateral"], "steer_residual": steering.pop()}
+        self.prior = Prior.from_metadata(prior)
         rhythm = self.prior.rhythm
         dt = rhythm.config.control_dt_s if rhythm else SimConfig().control_dt_s
         self.blend_steps = max(0, round(blend_s / dt))
@@ -175,7 +190,10 @@ class ScheduledController:
         if self.prior.rate_inputs and not policy.prior.rate_inputs:
             extra = extra[:len(extra) - len(O.RATE_NAMES)]
         x = torch.as_tensor(O.policy_input(observation, extra, None), dtype=torch.float32)
-        return policy.actor(x).numpy()
+        out = policy.actor(x).numpy()
+        if self.prior.steers and not policy.prior.steers:
+            out = np.append(out, np.float32(0.0))
+        return out
 
 
 def check_commands(commands, speeds: tuple[float, ...], name: str) -> tuple[float, float]:
@@ -289,6 +307,10 @@ def read_schedule(path: Path) -> ScheduledController:
                 if mine != theirs:
                     raise ScheduleError(f"{path}: {file} and {first[0]} differ in {field}: "
                                         f"{mine!r} against {theirs!r}")
+            steer, first_steer = _steer_residual(meta), _steer_residual(first[1])
+            if steer and first_steer and steer != first_steer:
+                raise ScheduleError(f"{path}: {file} and {first[0]} differ in "
+                                    f"lateral.steer_residual: {steer!r} against {first_steer!r}")
             if _torque_limit(meta) != _torque_limit(first[1]):
                 raise ScheduleError(f"{path}: {file} and {first[0]} differ in "
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
