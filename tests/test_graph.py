@@ -169,3 +169,41 @@ def test_lockstep_graph_runs_a_released_schedule_with_body_rates_as_in_process(t
     print(f"schedule parity over {RHYTHM_SECONDS} s: max |dq| {err_q:.3g} rad, "
           f"max |dx| {err_x:.3g} m, f {min(frequencies):.2f}-{max(frequencies):.2f} Hz")
     assert err_q <= 1e-9 and err_x <= 1e-9
+
+
+def test_lockstep_graph_runs_a_steering_policy_as_in_process(tmp_path):
+    """A policy with the steering output (lateral.steer_residual), its steering row set to
+    small random weights so that the output moves: the node must give it the stabiliser's
+    state and the output exactly as run_trial does. Through the graph, to 1e-9."""
+    import json
+
+    import torch
+    from test_steer import _steer_file
+
+    _, path = _steer_file(tmp_path)
+    blob = torch.load(path, weights_only=True)
+    last = max(k for k in blob["state_dict"] if k.startswith("actor.") and k.endswith(".weight"))
+    generator = torch.Generator().manual_seed(0)
+    blob["state_dict"][last][-1] = 0.3 * torch.randn(blob["state_dict"][last].shape[1],
+                                                     generator=generator)
+    torch.save(blob, path)
+    assert json.loads(blob["metadata"])["action_names"][-1] == "lateral.steer_residual"
+    graph = _run_graph(tmp_path, str(path), RHYTHM_SECONDS, v_des=1.5, spine="rigid")
+    assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
+    controller = make_controller(str(path))
+    assert controller.prior.steers
+    act, outputs = controller.act, []
+
+    def recording_act(observation, time_s):
+        action = act(observation, time_s)
+        outputs.append(action[6])
+        return action
+
+    controller.act = recording_act
+    ref = run_trial(EvalConfig(spine="rigid").sim_config(0), controller, RHYTHM_SECONDS)
+    bag = read_trace(graph["bag"])
+    assert bag.position.shape == ref.position.shape
+    assert np.ptp(outputs) > 0.05  # the steering moves
+    err_q = float(np.abs(bag.position - ref.position).max())
+    err_x = float(np.abs(bag.base_position - ref.base_position).max())
+    assert err_q <= 1e-9 and err_x <= 1e-9
