@@ -119,6 +119,7 @@ def test_a_bad_lateral_override_is_a_clear_error_before_any_run(tmp_path, capsys
              (["spine_speeds"], ["max_steer"], "NAME=VALUE"),
              (["spine_speeds"], ["max_steer=wide"], "max_steer must be a number"),
              (["spine_speeds"], ["max_steer=-1"], "max_steer must be > 0"),
+             (["spine_speeds"], ["steer_residual=0.3"], "unknown setting 'steer_residual'"),
              (["scripted"], ["kp_yaw=0.5"], "'scripted' has no lateral stabiliser")]
     for controllers, lateral, message in cases:
         assert main(["--controllers", *controllers, "--lateral", *lateral, *base]) == 2
