@@ -25,10 +25,12 @@ settings:
   stand_start_min_s: 0.3
   stand_start_max_s: 1.0
 points:
+  # (rigid 1.5 m/s: the schedule entry these runs started from, the same bytes as
+  #  docs/study/policies/pitch/rigid_v1.5_seed2.pt; the entry changed in the fourteenth stop)
   - {name: spine7_v1.5, v_des: 1.5, spine: active, seed: 2, critic_warmup: 5,
      init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v1.5.pt}
   - {name: rigid_v1.5, v_des: 1.5, spine: rigid, seed: 2, critic_warmup: 5, w_pitch: 2.0,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.5.pt}
+     init_from: docs/study/policies/pitch/rigid_v1.5_seed2.pt}
   - {name: spine7_v2.0, v_des: 2.0, spine: active, seed: 2, critic_warmup: 5,
      init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}
   - {name: rigid_v2.0, v_des: 2.0, spine: rigid, seed: 1, critic_warmup: 5, w_pitch: 2.0,

@@ -28,6 +28,8 @@ settings:
   critic_warmup_mc: true
   ppo.value_norm: true
 points:
+  # (rigid 1.5 m/s: the schedule entry these runs started from, the same bytes as
+  #  docs/study/policies/pitch/rigid_v1.5_seed2.pt; the entry changed in the fourteenth stop)
   - {name: rigid_v0.5_steer_seed0, v_des: 0.5, seed: 0, sigma: 0.3,
      init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v0.5.pt}
   - {name: rigid_v0.5_steer_seed1, v_des: 0.5, seed: 1, sigma: 0.3,
@@ -41,8 +43,8 @@ points:
   - {name: rigid_v1.0_steer_seed2, v_des: 1.0, seed: 2, observe_rates: true,
      init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.pt}
   - {name: rigid_v1.5_steer_seed0, v_des: 1.5, seed: 0, w_pitch: 2.0,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.5.pt}
+     init_from: docs/study/policies/pitch/rigid_v1.5_seed2.pt}
   - {name: rigid_v1.5_steer_seed1, v_des: 1.5, seed: 1, w_pitch: 2.0,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.5.pt}
+     init_from: docs/study/policies/pitch/rigid_v1.5_seed2.pt}
   - {name: rigid_v1.5_steer_seed2, v_des: 1.5, seed: 2, w_pitch: 2.0,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.5.pt}
+     init_from: docs/study/policies/pitch/rigid_v1.5_seed2.pt}

@@ -1,0 +1,40 @@
+"""Apply the fourteenth stop's steer rule (docs/study/ablations/rules.md) to the screens:
+
+    python docs/study/ablations/steer/rule.py runs/steer_screen 0.5 1.0 1.5
+"""
+import json, sys
+from pathlib import Path
+import numpy as np
+root = Path(sys.argv[1])
+out = {}
+for v in sys.argv[2:]:
+    rows = json.loads((root / f"v{v}" / "endurance.json").read_text())
+    by = {}
+    for r in rows:
+        by.setdefault(r["controller"], []).append(r)
+    V = float(v)
+    stats = {}
+    for c, rs in by.items():
+        drift = np.array([abs(r["yaw_drift_deg"]) for r in rs])
+        stats[c] = {"runs": len(rs), "falls": sum(r["fell"] for r in rs),
+                    "error_mps": float(np.mean([abs(r["mean_speed_mps"] - V) for r in rs])),
+                    "within_10deg": int((drift <= 10).sum()), "max_abs_drift_deg": float(drift.max()),
+                    "mean_drift_deg": float(np.mean([r["yaw_drift_deg"] for r in rs]))}
+    entry = next(c for c in stats if "rigid_speeds" in c)
+    e = stats[entry]
+    eligible = []
+    for c, s in stats.items():
+        if c == entry:
+            continue
+        s["eligible"] = (s["falls"] <= e["falls"] and s["error_mps"] <= e["error_mps"] + 0.10
+                         and s["within_10deg"] > e["within_10deg"])
+        if s["eligible"]:
+            eligible.append(c)
+    best = min(eligible, key=lambda c: (-stats[c]["within_10deg"], stats[c]["falls"],
+                                         stats[c]["max_abs_drift_deg"])) if eligible else None
+    out[v] = {"entry": entry, "stats": stats, "replaces_entry": best}
+    print(f"== {v} m/s: replaces the entry: {best}")
+    for c, s in stats.items():
+        print(f"  {c}: falls {s['falls']}/{s['runs']}, error {s['error_mps']:.3f}, within 10 deg "
+              f"{s['within_10deg']}, max |drift| {s['max_abs_drift_deg']:.1f}, eligible {s.get('eligible', '-')}")
+Path(root / "rule.json").write_text(json.dumps(out, indent=1) + "\n") if len(sys.argv) > 2 else None
