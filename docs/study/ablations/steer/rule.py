@@ -1,6 +1,6 @@
 """Apply the fourteenth stop's steer rule (docs/study/ablations/rules.md) to the screens:
 
-    python docs/study/ablations/steer/rule.py runs/steer_screen 0.5 1.0 1.5
+    python docs/study/ablations/steer/rule.py runs/steer_screen 0.5 1.0 1.5 2.0
 """
 import json, sys
 from pathlib import Path
