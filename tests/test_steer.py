@@ -111,7 +111,7 @@ def _steer_file(tmp_path):
     from stoch2_policy.policy_file import export_policy, load_policy, warm_start
     from stoch2_policy.ppo import ActorCritic
 
-    source = policy_path("rigid_speeds").parent / "rigid_speeds" / "v1.5.pt"
+    source = policy_path("rigid_lateral_v1.5")  # a released rhythm policy without the output
     meta = dict(load_policy(source).metadata)
     env = EnvConfig(**{**meta["env_config"], "lateral_steer_residual": 0.3, "w_heading": 2.0})
     model = ActorCritic(env.obs_dim, env.action_dim)
@@ -201,7 +201,7 @@ def test_a_steering_run_warm_starts_from_an_entry_trains_and_exports(tmp_path):
     from stoch2_policy.runner import train
     from stoch2_policy.train_config import TrainConfig, apply_settings
 
-    source = policy_path("rigid_speeds").parent / "rigid_speeds" / "v1.5.pt"
+    source = policy_path("rigid_lateral_v1.5")  # a released rhythm policy without the output
     env = load_policy(source).metadata["env_config"]
     cfg = TrainConfig(steps=256, envs=1, eval_every=0, seed=7,
                       ppo=PPOConfig(steps_per_env=128, epochs=1, minibatches=2))

@@ -1,6 +1,9 @@
 """Apply the fourteenth stop's steer rule (docs/study/ablations/rules.md) to the screens:
 
     python docs/study/ablations/steer/rule.py runs/steer_screen 0.5 1.0 1.5 2.0
+
+(rule.json). For seeds 3 and 4 (rule_seeds34.json) each speed's folder held the concatenation of
+the first screen's rows (entry, seeds 0-2) and those of seeds34_v*/endurance.json.
 """
 import json, sys
 from pathlib import Path
