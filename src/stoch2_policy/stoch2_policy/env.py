@@ -8,8 +8,8 @@ added: the 60 s falls of the lateral policies are pitch-overs (docs/learning.md)
 w_heading > 0 (not the study's; 0 by default) a heading term - w_heading * min(e^2,
 heading_cap_rad^2) is added, e the yaw since the episode's first step (the lateral
 stabiliser's reference): for a policy with a steering output (lateral_steer_residual),
-which can act on it. The cap keeps a turned robot's reward from going negative, which
-would make a fall the better end of an episode.
+which can act on it. The cap keeps a turned robot's step reward mostly above zero, so
+that ending an episode by a fall does not pay.
 
 Training episodes end when the robot falls (robot.is_fallen: |pitch| > 35 deg, |roll| >
 30 deg or the body low), or, with `terminate_pitch_deg` / `terminate_roll_deg` set below
