@@ -127,12 +127,15 @@ class ScheduledController:
         first = self.active.metadata
         rates = any(p.prior.rate_inputs for p in self.policies.values())
         prior = {**first, "rates": rates}
-        steering = {_steer_residual(p.metadata) for p in self.policies.values()} - {0.0}
-        if len(steering) > 1:
-            raise ScheduleError(f"{name}: its steering policies differ in "
-                                f"lateral.steer_residual: {sorted(steering)}")
+        steering = [p for p in reversed(self.policies.values()) if _steer_residual(p.metadata)]
+        for other in steering[1:]:  # the fastest steering entry against the others
+            mine, theirs = _steer_residual(steering[0].metadata), _steer_residual(other.metadata)
+            if mine != theirs:
+                raise ScheduleError(f"{name}: {steering[0].name} and {other.name} differ in "
+                                    f"lateral.steer_residual: {mine!r} against {theirs!r}")
         if steering:  # entries without the output give 0: the law's steering, to the bit
-            prior["lateral"] = {**first["lateral"], "steer_residual": steering.pop()}
+            prior["lateral"] = {**first["lateral"],
+                                "steer_residual": _steer_residual(steering[0].metadata)}
         self.prior = Prior.from_metadata(prior)
         rhythm = self.prior.rhythm
         dt = rhythm.config.control_dt_s if rhythm else SimConfig().control_dt_s
@@ -307,10 +310,6 @@ def read_schedule(path: Path) -> ScheduledController:
                 if mine != theirs:
                     raise ScheduleError(f"{path}: {file} and {first[0]} differ in {field}: "
                                         f"{mine!r} against {theirs!r}")
-            steer, first_steer = _steer_residual(meta), _steer_residual(first[1])
-            if steer and first_steer and steer != first_steer:
-                raise ScheduleError(f"{path}: {file} and {first[0]} differ in "
-                                    f"lateral.steer_residual: {steer!r} against {first_steer!r}")
             if _torque_limit(meta) != _torque_limit(first[1]):
                 raise ScheduleError(f"{path}: {file} and {first[0]} differ in "
                                     f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
