@@ -263,6 +263,55 @@ def test_pick_policy_validates_the_checks_and_writes_policy_best(tmp_path):
     assert meta["env_steps"] == 256 * selected["update"] // 2
 
 
+class _FakeChecks:
+    """workers.check's results, made up: (speed, fell, yaw drift [deg]) per run."""
+
+    def __init__(self, runs):
+        self.runs = runs
+
+    def check(self, weights, seconds, speeds, seeds):
+        return [{"v_des": 1.0, "speed_mps": v, "fell": f, "yaw_drift_deg": d}
+                for v, f, d in self.runs]
+
+
+def test_pick_scores_runs_off_their_heading_when_asked(monkeypatch):
+    from stoch2_policy import pick as P
+
+    monkeypatch.setattr(P, "actor_weights", lambda model: None)
+    runs = _FakeChecks([(0.9, False, 3.0), (1.2, True, -25.0), (1.0, False, 10.5)])
+    plain = P.validate(None, runs, P.PickConfig())
+    # mean |speed - 1| = (0.1 + 0.2 + 0) / 3; one fall at 1 m/s; the heading not scored
+    assert plain["score"] == pytest.approx(0.1 + 1.0)
+    assert plain["runs_off_heading"] == 2 and plain["max_abs_yaw_drift_deg"] == 25.0
+    scored = P.validate(None, runs, P.PickConfig(heading_penalty=0.5))
+    assert scored["score"] == pytest.approx(0.1 + 1.0 + 2 * 0.5)  # 25 and 10.5 deg are off
+    loose = P.validate(None, runs, P.PickConfig(heading_penalty=0.5, heading_limit_deg=30.0))
+    assert loose["score"] == pytest.approx(0.1 + 1.0) and loose["runs_off_heading"] == 0
+
+
+def test_pick_settings_out_of_range_name_the_setting():
+    from stoch2_policy.pick import PickConfig
+
+    for name, value in (("heading_penalty", -1.0), ("heading_limit_deg", float("nan")),
+                        ("fall_penalty", -0.1)):
+        with pytest.raises(ValueError, match=name):
+            PickConfig(**{name: value})
+
+
+def test_a_check_reports_its_heading_drift_unwrapped(monkeypatch):
+    from stoch2_policy import env as E
+    from stoch2_policy.workers import RolloutRunner
+
+    headings = iter(np.radians([170.0, -170.0, -150.0] + [-150.0] * 100))  # across +-180
+    monkeypatch.setattr(E.Stoch2BoundEnv, "heading_rad", lambda self: next(headings))
+    config = EnvConfig()
+    runner = RolloutRunner(config, seed=0)
+    result = runner.check(_zero_actor(config), 0.03, 1.0)
+    assert result["steps"] == 3
+    assert result["yaw_drift_deg"] == pytest.approx(210.0)  # 170, +20, +20: not -150
+    runner.close()
+
+
 def test_pick_policy_without_a_clean_check_is_a_clear_error(tmp_path):
     from stoch2_policy.pick import PickConfig, pick
 

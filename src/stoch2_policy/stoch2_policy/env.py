@@ -301,6 +301,11 @@ class Stoch2BoundEnv(gym.Env):
             self.v_des = self._draw_command()  # the next observation carries the new command
         return self._observe(state), float(sum(terms.values())), terminated, truncated, info
 
+    def heading_rad(self) -> float:
+        """The body's yaw since the episode's start [rad], wrapped to [-pi, pi)."""
+        yaw = rpy_of(self._sim.state.imu_orientation)[2]
+        return (yaw - self._yaw0 + math.pi) % (2.0 * math.pi) - math.pi
+
     def close(self):
         """Release the simulator."""
         if self._sim is not None:

@@ -7,9 +7,11 @@ The periodic check in training is one 5 s episode per command (seed 12345), too 
 choose by alone. Here the `candidates` checks with the best check score (no fall) are
 re-run for `seconds` at every v_des in `speeds` with the reset seeds given (keep them apart
 from the study's seeds 0-4), spread over `workers` processes; score = mean |speed - v_des|
-+ `fall_penalty` per fall. The winner is written as RUN/policy_best.pt with the run's
-provenance, its own steps and wall time, and under "selected" how it was chosen and every
-candidate's validation.
++ `fall_penalty` per fall (+ `heading_penalty` per run whose heading drifted more than
+`heading_limit_deg`, when that penalty is set: `--heading-penalty 1` for a policy that must
+hold its heading; ties then go to the smaller largest drift). The winner is written as
+RUN/policy_best.pt (or `--out NAME.pt`) with the run's provenance, its own steps and wall
+time, and under "selected" how it was chosen and every candidate's validation.
 """
 
 from __future__ import annotations
@@ -41,7 +43,15 @@ class PickConfig:
     seeds: tuple[int, ...] = (100, 101)
     seconds: float = 10.0  # [s]
     fall_penalty: float = 1.0  # [m/s] added to the score per fall
+    heading_penalty: float = 0.0  # [m/s] added per run off its heading (0: not scored)
+    heading_limit_deg: float = 10.0  # [deg] |yaw drift| over a run that counts as off
     workers: int = os.cpu_count() or 1
+
+    def __post_init__(self):
+        for name in ("fall_penalty", "heading_penalty", "heading_limit_deg", "seconds"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f"pick {name} must be finite and >= 0, got {value!r}")
 
 
 def _model(checkpoint: Path) -> tuple[ActorCritic, dict]:
@@ -58,8 +68,11 @@ def validate(model: ActorCritic, workers: RolloutWorkers, config: PickConfig) ->
         speeds.setdefault(r["v_des"], []).append(round(r["speed_mps"], 3))
     falls = sum(r["fell"] for r in results)
     error = float(np.mean([abs(r["speed_mps"] - r["v_des"]) for r in results]))
-    return {"score": error + config.fall_penalty * falls, "mean_abs_error_mps": error,
-            "falls": falls, "speeds": speeds}
+    drifts = [abs(r["yaw_drift_deg"]) for r in results]
+    off = sum(d > config.heading_limit_deg for d in drifts)
+    return {"score": error + config.fall_penalty * falls + config.heading_penalty * off,
+            "mean_abs_error_mps": error, "falls": falls, "speeds": speeds,
+            "max_abs_yaw_drift_deg": round(max(drifts), 2), "runs_off_heading": off}
 
 
 def _ranked_checks(run: Path, v_des: float, count: int) -> list[int]:
@@ -70,8 +83,9 @@ def _ranked_checks(run: Path, v_des: float, count: int) -> list[int]:
     return [u for s, u in ranked[:count] if np.isfinite(s)]
 
 
-def pick(run: Path, config: PickConfig, log=print) -> dict:
-    """Validate the best checks of `run` and write RUN/policy_best.pt; returns "selected"."""
+def pick(run: Path, config: PickConfig, log=print, out: str = "policy_best.pt") -> dict:
+    """Validate the best checks of `run` and write RUN/`out` (policy_best.pt); returns
+    "selected"."""
     provenance = json.loads((run / "provenance.json").read_text())
     chosen = _ranked_checks(run, provenance.get("v_des", 2.0), config.candidates)
     if not chosen:
@@ -87,16 +101,21 @@ def pick(run: Path, config: PickConfig, log=print) -> dict:
                 f"speeds {results[u]['speeds']}")
     finally:
         workers.close()
-    best = min(results, key=lambda u: results[u]["score"])
+    best = min(results, key=lambda u: (results[u]["score"],
+                                       results[u]["max_abs_yaw_drift_deg"]
+                                       if config.heading_penalty else 0.0))
     model, ckpt = _model(run / "checks" / f"u{best}.pt")
     selected = {"update": best, "env_steps": int(ckpt["env_steps"]),
                 "wall_s": round(float(ckpt["wall_s"]), 1),
                 "how": (f"best of the {len(chosen)} periodic checks with the best check scores,"
                         f" re-run {config.seconds:g} s at v_des {list(config.speeds)} with seeds"
                         f" {list(config.seeds)}; score = mean |speed - v_des| +"
-                        f" {config.fall_penalty:g} per fall"),
+                        f" {config.fall_penalty:g} per fall"
+                        + (f" + {config.heading_penalty:g} per run with |yaw drift| >"
+                           f" {config.heading_limit_deg:g} deg (ties: the smaller largest"
+                           f" drift)" if config.heading_penalty else "")),
                 "validation": results}
-    export_policy(model, run / "policy_best.pt",
+    export_policy(model, run / out,
                   {**provenance, "env_steps": selected["env_steps"],
                    "wall_s": selected["wall_s"], "selected": selected})
     return selected
@@ -112,11 +131,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=list(d.seeds))
     ap.add_argument("--seconds", type=float, default=d.seconds)
     ap.add_argument("--workers", type=int, default=d.workers)
+    ap.add_argument("--heading-penalty", type=float, default=d.heading_penalty, metavar="MPS",
+                    help="added to the score per run whose |yaw drift| exceeds "
+                         "--heading-limit (0: heading not scored)")
+    ap.add_argument("--heading-limit", type=float, default=d.heading_limit_deg, metavar="DEG")
+    ap.add_argument("--out", default="policy_best.pt",
+                    help="file name of the pick inside RUN (a second pick keeps the first)")
     a = ap.parse_args(argv)
-    config = PickConfig(candidates=a.candidates, speeds=tuple(a.speeds), seeds=tuple(a.seeds),
-                        seconds=a.seconds, workers=a.workers)
     try:
-        selected = pick(a.run, config)
+        config = PickConfig(candidates=a.candidates, speeds=tuple(a.speeds),
+                            seeds=tuple(a.seeds), seconds=a.seconds, workers=a.workers,
+                            heading_penalty=a.heading_penalty,
+                            heading_limit_deg=a.heading_limit)
+        if Path(a.out).name != a.out or not a.out.endswith(".pt"):
+            raise ValueError(f"--out must be a file name ending .pt inside RUN, got {a.out!r}")
+        selected = pick(a.run, config, out=a.out)
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -152,7 +152,8 @@ class RolloutRunner:
     def check(self, weights: dict[str, np.ndarray], seconds: float, v_des: float,
               seed: int = CHECK_SEED) -> dict:
         """One deterministic episode of `seconds` at command `v_des` from reset `seed`:
-        mean forward speed up to the end or the fall, whether it fell, steps run."""
+        mean forward speed up to the end or the fall, whether it fell, steps run, and the
+        heading's drift over it [deg] (unwrapped: a full turn reads 360)."""
         steps = round(seconds / SimConfig().control_dt_s)
         if self._check_env is None or self._check_env.config.episode_steps != steps:
             if self._check_env is not None:
@@ -161,13 +162,16 @@ class RolloutRunner:
             self._check_env = Stoch2BoundEnv(**{**asdict(config), "episode_steps": steps})
         env, actor = self._check_env, NumpyActor(weights)
         obs, _ = env.reset(seed=seed, options={"v_des": v_des})
-        speeds, term, trunc = [], False, False
+        speeds, term, trunc, heading, drift = [], False, False, 0.0, 0.0
         while not (term or trunc):
             obs, _, term, trunc, info = env.step(actor(obs).astype(np.float32))
             speeds.append(info["speed_mps"])  # their mean is the distance over the time
+            now = env.heading_rad()
+            drift += (now - heading + np.pi) % (2.0 * np.pi) - np.pi
+            heading = now
         speed, steps = float(np.mean(speeds)), len(speeds)
         return {"speed_mps": speed, "fell": bool(term), "steps": steps, "v_des": v_des,
-                "seed": seed}
+                "seed": seed, "yaw_drift_deg": float(np.degrees(drift))}
 
     def close(self) -> None:
         """Release the simulators."""
