@@ -193,6 +193,25 @@ def test_release_builds_a_schedule_entry_by_entry_and_refuses_a_misfit(tmp_path,
     assert json.loads(schedule.read_text())["commands"] == [1.0, 2.0]
 
 
+def test_release_takes_a_named_pick_of_a_run(tmp_path, monkeypatch):
+    from stoch2_policy import release as rel
+    schedule = tmp_path / "spine_speeds.schedule.json"
+    monkeypatch.setattr(rel, "policy_path", lambda name: schedule)
+    run = _fake_run(tmp_path / "a", "spine_lateral_v1.5")
+    (run / "policy_best.pt").rename(run / "policy_heading.pt")
+    from stoch2_policy.policy_file import PolicyFileError
+    with pytest.raises(PolicyFileError, match="policy_best.pt: not found"):
+        rel.release(run, "spine_speeds", True, 1.5)
+    for bad in ("../policy_heading.pt", "policy.pt", "policy_heading"):
+        with pytest.raises(ValueError, match="--pick"):
+            rel.release(run, "spine_speeds", speed=1.5, pick=bad)
+    rel.release(run, "spine_speeds", speed=1.5, pick="policy_heading.pt")
+    released = tmp_path / "spine_speeds" / "v1.5.pt"
+    assert released.read_bytes() == (run / "policy_heading.pt").read_bytes()
+    provenance = json.loads(released.with_suffix(".provenance.json").read_text())
+    assert "run" in provenance  # a pick's provenance, with the whole run's under "run"
+
+
 def test_policy_node_switches_policy_on_a_live_v_des(two):
     import rclpy
     from rclpy.parameter import Parameter

@@ -8,7 +8,8 @@
 Writes stoch2_policy/policies/NAME.pt with NAME.provenance.json, NAME.curve.csv and
 NAME.curve.png beside it, after checking that the policy file loads. --best releases
 policy_best.pt (the best periodic check) instead of the last iterate; its provenance
-is the one recorded at that check, with the whole run's under "run". A released speed
+is the one recorded at that check, with the whole run's under "run"; --pick NAME.pt
+releases another pick of the run the same way (`stoch2_policy.pick --out NAME.pt`). A released speed
 schedule's name (RELEASED_SCHEDULES) with --speed V writes the policy as the schedule's
 entry for V: policies/NAME/vV.pt and its files, and the entry in NAME.schedule.json
 (created if need be); the policy must have been trained at V.
@@ -29,23 +30,29 @@ from stoch2_policy.schedule import BLEND_S, SUFFIX, read_entries, read_schedule,
 MAX_BYTES = 1 << 20
 
 
-def release(run: Path, name: str, best: bool = False, speed: float | None = None) -> list[Path]:
+def release(run: Path, name: str, best: bool = False, speed: float | None = None,
+            pick: str | None = None) -> list[Path]:
     """Copy the run's artifacts under the released name (or as the released schedule's
-    entry for `speed`); returns the written files."""
+    entry for `speed`); returns the written files. The policy is RUN/policy.pt, or the pick
+    RUN/policy_best.pt (`best`), or the pick RUN/`pick`."""
+    if pick is not None and (Path(pick).name != pick or not pick.endswith(".pt")
+                             or pick == "policy.pt"):
+        raise ValueError(f"--pick must name a pick's file inside RUN (NAME.pt), got {pick!r}")
+    source = run / (pick or ("policy_best.pt" if best else "policy.pt"))
+    best = best or pick is not None
     if name in RELEASED_SCHEDULES:
         if speed is None:
             raise ValueError(f"{name} is a speed schedule: give the --speed it runs the policy at")
         schedule = policy_path(name)
-        entries, blend, commands, interpolated = _checked_entries(
-            schedule, speed, run / ("policy_best.pt" if best else "policy.pt"))
-        written = _copy(run, best, schedule.parent / name / f"v{speed:g}.pt")
+        entries, blend, commands, interpolated = _checked_entries(schedule, speed, source)
+        written = _copy(run, source, best, schedule.parent / name / f"v{speed:g}.pt")
         return written + [write_schedule(schedule, entries, blend, commands, interpolated)]
     if name not in RELEASED_POLICIES:
         raise ValueError(f"release name must be one of {sorted(RELEASED_POLICIES)} or "
                          f"{sorted(RELEASED_SCHEDULES)}, got {name}")
     if speed is not None:
         raise ValueError(f"--speed is for speed schedules ({sorted(RELEASED_SCHEDULES)})")
-    return _copy(run, best, policy_path(name))
+    return _copy(run, source, best, policy_path(name))
 
 
 def _checked_entries(schedule: Path, speed: float, source: Path
@@ -68,8 +75,7 @@ def _checked_entries(schedule: Path, speed: float, source: Path
             commands, interpolated)
 
 
-def _copy(run: Path, best: bool, target: Path) -> list[Path]:
-    source = run / ("policy_best.pt" if best else "policy.pt")
+def _copy(run: Path, source: Path, best: bool, target: Path) -> list[Path]:
     _, meta = read_policy(source)
     if source.stat().st_size > MAX_BYTES:
         raise ValueError(f"{source} is {source.stat().st_size} bytes, over the 1 MiB budget")
@@ -99,9 +105,11 @@ def main(argv: list[str] | None = None) -> int:
                     help="[m/s] the schedule entry this policy becomes (trained at it)")
     ap.add_argument("--best", action="store_true",
                     help="release policy_best.pt (best periodic check), not the last policy")
+    ap.add_argument("--pick", default=None, metavar="NAME.pt",
+                    help="release this pick of the run (written by pick --out NAME.pt)")
     a = ap.parse_args(argv)
     try:
-        for path in release(a.run, a.name, a.best, a.speed):
+        for path in release(a.run, a.name, a.best, a.speed, a.pick):
             print(f"wrote {path}")
     except (PolicyFileError, ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
