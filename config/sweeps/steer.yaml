@@ -32,6 +32,8 @@ points:
   #  docs/study/policies/value_norm_more/rigid_v0.5_vn_seed2.pt; replaced in the fourteenth stop)
   # (rigid 1.5 m/s: the schedule entry these runs started from, the same bytes as
   #  docs/study/policies/pitch/rigid_v1.5_seed2.pt; the entry changed in the fourteenth stop)
+  # (rigid 1.0 m/s: the schedule entry these runs started from, the same bytes as
+  #  docs/study/policies/value_norm_more/rigid_v1.0_vn_seed3.pt; replaced in the fifteenth stop)
   - {name: rigid_v0.5_steer_seed0, v_des: 0.5, seed: 0, sigma: 0.3,
      init_from: docs/study/policies/value_norm_more/rigid_v0.5_vn_seed2.pt}
   - {name: rigid_v0.5_steer_seed1, v_des: 0.5, seed: 1, sigma: 0.3,
@@ -39,11 +41,11 @@ points:
   - {name: rigid_v0.5_steer_seed2, v_des: 0.5, seed: 2, sigma: 0.3,
      init_from: docs/study/policies/value_norm_more/rigid_v0.5_vn_seed2.pt}
   - {name: rigid_v1.0_steer_seed0, v_des: 1.0, seed: 0, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.pt}
+     init_from: docs/study/policies/value_norm_more/rigid_v1.0_vn_seed3.pt}
   - {name: rigid_v1.0_steer_seed1, v_des: 1.0, seed: 1, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.pt}
+     init_from: docs/study/policies/value_norm_more/rigid_v1.0_vn_seed3.pt}
   - {name: rigid_v1.0_steer_seed2, v_des: 1.0, seed: 2, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.pt}
+     init_from: docs/study/policies/value_norm_more/rigid_v1.0_vn_seed3.pt}
   - {name: rigid_v1.5_steer_seed0, v_des: 1.5, seed: 0, w_pitch: 2.0,
      init_from: docs/study/policies/pitch/rigid_v1.5_seed2.pt}
   - {name: rigid_v1.5_steer_seed1, v_des: 1.5, seed: 1, w_pitch: 2.0,

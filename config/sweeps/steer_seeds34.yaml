@@ -26,11 +26,13 @@ settings:
 points:
   # (rigid 0.5 m/s: the schedule entry these runs started from, the same bytes as
   #  docs/study/policies/value_norm_more/rigid_v0.5_vn_seed2.pt; replaced in the fourteenth stop)
+  # (rigid 1.0 m/s: the schedule entry these runs started from, the same bytes as
+  #  docs/study/policies/value_norm_more/rigid_v1.0_vn_seed3.pt; replaced in the fifteenth stop)
   - {name: rigid_v0.5_steer_seed3, v_des: 0.5, seed: 3, sigma: 0.3,
      init_from: docs/study/policies/value_norm_more/rigid_v0.5_vn_seed2.pt}
   - {name: rigid_v0.5_steer_seed4, v_des: 0.5, seed: 4, sigma: 0.3,
      init_from: docs/study/policies/value_norm_more/rigid_v0.5_vn_seed2.pt}
   - {name: rigid_v1.0_steer_seed3, v_des: 1.0, seed: 3, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.pt}
+     init_from: docs/study/policies/value_norm_more/rigid_v1.0_vn_seed3.pt}
   - {name: rigid_v1.0_steer_seed4, v_des: 1.0, seed: 4, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v1.pt}
+     init_from: docs/study/policies/value_norm_more/rigid_v1.0_vn_seed3.pt}
