@@ -97,8 +97,10 @@ def pick(run: Path, config: PickConfig, log=print, out: str = "policy_best.pt") 
         for u in chosen:
             model, ckpt = _model(run / "checks" / f"u{u}.pt")
             results[u] = {**validate(model, workers, config), "env_steps": int(ckpt["env_steps"])}
-            log(f"update {u}: score {results[u]['score']:.3f}, falls {results[u]['falls']}, "
-                f"speeds {results[u]['speeds']}")
+            r = results[u]
+            log(f"update {u}: score {r['score']:.3f}, falls {r['falls']}, runs off heading "
+                f"{r['runs_off_heading']} (max |yaw drift| {r['max_abs_yaw_drift_deg']:.1f} deg), "
+                f"speeds {r['speeds']}")
     finally:
         workers.close()
     best = min(results, key=lambda u: (results[u]["score"],
