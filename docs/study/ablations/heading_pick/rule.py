@@ -3,6 +3,7 @@ steering runs"; the fourteenth stop's, unchanged: steer/rule.py) to the screens 
 heading-aware picks:
 
     python docs/study/ablations/heading_pick/rule.py docs/study/ablations/heading_pick
+    python docs/study/ablations/heading_pick/rule.py docs/study/ablations/heading_pick/sigma
 
 Each speed's entry rows are the fourteenth stop's screen of it (the same seeds 1600-1609 and
 code): docs/study/ablations/steer/v1.0 and v2.0 (rigid_speeds/v1.pt, v2.pt) and seeds34_v0.5
@@ -22,6 +23,8 @@ ENTRIES = {"0.5": (steer / "seeds34_v0.5", "rigid_v0.5_steer_seed4/policy_best.p
            "2.0": (steer / "v2.0", "rigid_speeds/v2.pt")}
 out = {}
 for v, (folder, entry_name) in ENTRIES.items():
+    if not (root / f"v{v}").is_dir():  # sigma/ holds the 2.0 m/s screen only
+        continue
     by = {"entry": [r for r in json.loads((folder / "endurance.json").read_text())
                     if r["controller"].endswith(entry_name)]}
     for r in json.loads((root / f"v{v}" / "endurance.json").read_text()):
