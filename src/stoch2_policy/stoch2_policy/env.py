@@ -52,7 +52,7 @@ from stoch2_policy.prior import PRIORS, RHYTHM_NAMES, Prior
 from stoch2_policy.rhythm import RhythmConfig
 from stoch2_sim import robot as R
 from stoch2_sim.config import is_real
-from stoch2_sim.geometry import rpy_of
+from stoch2_sim.geometry import rpy_of, wrap_angle
 from stoch2_sim.simulator import SimConfig, Simulator
 
 
@@ -286,7 +286,7 @@ class Stoch2BoundEnv(gym.Env):
         roll, pitch, heading = 0.0, 0.0, 0.0
         if self.config.w_pitch > 0.0 or self._margin or self.config.w_heading > 0.0:
             roll, pitch, yaw = rpy_of(state.imu_orientation)
-            heading = (yaw - self._yaw0 + math.pi) % (2.0 * math.pi) - math.pi
+            heading = wrap_angle(yaw - self._yaw0)
         terms = reward_terms(speed, state.energy_j, self.config, self.v_des, pitch, heading)
         fell = R.is_fallen(state.imu_orientation, state.base_position[2])
         terminated = fell or bool(self._margin and (abs(pitch) > self._margin[0]
@@ -303,8 +303,7 @@ class Stoch2BoundEnv(gym.Env):
 
     def heading_rad(self) -> float:
         """The body's yaw since the episode's start [rad], wrapped to [-pi, pi)."""
-        yaw = rpy_of(self._sim.state.imu_orientation)[2]
-        return (yaw - self._yaw0 + math.pi) % (2.0 * math.pi) - math.pi
+        return wrap_angle(rpy_of(self._sim.state.imu_orientation)[2] - self._yaw0)
 
     def close(self):
         """Release the simulator."""

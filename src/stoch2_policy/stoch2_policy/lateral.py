@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from stoch2_sim.config import is_real
-from stoch2_sim.geometry import rpy_of
+from stoch2_sim.geometry import rpy_of, wrap_angle
 
 LATERAL_NAMES = ("lateral.dr_m", "lateral.steer")
 """The two differentials the layer appends to the physical 5-D action."""
@@ -88,10 +88,6 @@ class LateralConfig:
                     self.kd_yaw_s, self.ki_yaw_per_s))
 
 
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
 class LateralStabilizer:
     """The law of `LateralConfig` with its state (last roll and yaw, heading reference and
     the heading error's integral)."""
@@ -114,10 +110,10 @@ class LateralStabilizer:
         if self._last is None:
             self._last, self.heading_ref = (roll, yaw), yaw
         roll_rate = (roll - self._last[0]) / c.control_dt_s
-        yaw_rate = _wrap(yaw - self._last[1]) / c.control_dt_s
+        yaw_rate = wrap_angle(yaw - self._last[1]) / c.control_dt_s
         self._last = (roll, yaw)
         dr = -(c.kp_roll_m_per_rad * roll + c.kd_roll_m_s_per_rad * roll_rate)
-        error = _wrap(yaw - self.heading_ref)
+        error = wrap_angle(yaw - self.heading_ref)
         steer = c.kp_yaw * error + c.kd_yaw_s * yaw_rate
         if c.ki_yaw_per_s:  # (a PD law's output stays bit for bit what it was)
             steer += c.ki_yaw_per_s * self.heading_integral

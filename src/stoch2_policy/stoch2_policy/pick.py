@@ -54,6 +54,15 @@ class PickConfig:
                 raise ValueError(f"pick {name} must be finite and >= 0, got {value!r}")
 
 
+def check_pick_name(name: str, setting: str = "--out") -> str:
+    """A pick's file name inside its run folder (NAME.pt, no folder); a ValueError naming
+    `setting` otherwise. policy.pt is the run's last iterate, not a pick."""
+    if Path(name).name != name or not name.endswith(".pt") or name == "policy.pt":
+        raise ValueError(f"{setting} must name a pick's file inside RUN (NAME.pt, not "
+                         f"policy.pt), got {name!r}")
+    return name
+
+
 def _model(checkpoint: Path) -> tuple[ActorCritic, dict]:
     ckpt = read_checkpoint(checkpoint)
     return ActorCritic.from_state_dict(ckpt["model"]), ckpt
@@ -86,6 +95,7 @@ def _ranked_checks(run: Path, v_des: float, count: int) -> list[int]:
 def pick(run: Path, config: PickConfig, log=print, out: str = "policy_best.pt") -> dict:
     """Validate the best checks of `run` and write RUN/`out` (policy_best.pt); returns
     "selected"."""
+    check_pick_name(out)
     provenance = json.loads((run / "provenance.json").read_text())
     chosen = _ranked_checks(run, provenance.get("v_des", 2.0), config.candidates)
     if not chosen:
@@ -145,8 +155,6 @@ def main(argv: list[str] | None = None) -> int:
                             seeds=tuple(a.seeds), seconds=a.seconds, workers=a.workers,
                             heading_penalty=a.heading_penalty,
                             heading_limit_deg=a.heading_limit)
-        if Path(a.out).name != a.out or not a.out.endswith(".pt"):
-            raise ValueError(f"--out must be a file name ending .pt inside RUN, got {a.out!r}")
         selected = pick(a.run, config, out=a.out)
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)

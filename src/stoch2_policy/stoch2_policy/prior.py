@@ -22,7 +22,6 @@ quaternions and so the same rates; 0 at the first step after a reset).
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict
 
 import numpy as np
@@ -33,7 +32,7 @@ from stoch2_policy.gait import BoundGait
 from stoch2_policy.lateral import LATERAL_ADDED, QUAT, STEER_NAMES, LateralConfig, LateralStabilizer
 from stoch2_policy.rhythm import RhythmConfig, RhythmGenerator
 from stoch2_sim.config import SimConfig, is_real
-from stoch2_sim.geometry import rpy_of
+from stoch2_sim.geometry import rpy_of, wrap_angle
 
 PRIORS = ("scripted", "none", "rhythm")
 RHYTHM_NAMES = ("rhythm.frequency_hz", "rhythm.stride_scale")
@@ -144,7 +143,7 @@ class Prior:
         last = self._last_rpy or rpy
         self._last_rpy = rpy
         d = [rpy[0] - last[0], rpy[1] - last[1],
-             (rpy[2] - last[2] + math.pi) % (2.0 * math.pi) - math.pi]
+             wrap_angle(rpy[2] - last[2])]
         return np.array(d, dtype=float) / (self.rates_dt_s * O.RATE_SCALE)
 
     def action(self, output: np.ndarray, time_s: float,

@@ -24,6 +24,7 @@ import sys
 from pathlib import Path
 
 from stoch2_policy.controllers import RELEASED_POLICIES, RELEASED_SCHEDULES, policy_path
+from stoch2_policy.pick import check_pick_name
 from stoch2_policy.policy_file import STRUCTURE_KEYS, PolicyFileError, read_policy
 from stoch2_policy.schedule import BLEND_S, SUFFIX, read_entries, read_schedule, write_schedule
 
@@ -35,9 +36,8 @@ def release(run: Path, name: str, best: bool = False, speed: float | None = None
     """Copy the run's artifacts under the released name (or as the released schedule's
     entry for `speed`); returns the written files. The policy is RUN/policy.pt, or the pick
     RUN/policy_best.pt (`best`), or the pick RUN/`pick`."""
-    if pick is not None and (Path(pick).name != pick or not pick.endswith(".pt")
-                             or pick == "policy.pt"):
-        raise ValueError(f"--pick must name a pick's file inside RUN (NAME.pt), got {pick!r}")
+    if pick is not None:
+        check_pick_name(pick, "--pick")
     source = run / (pick or ("policy_best.pt" if best else "policy.pt"))
     best = best or pick is not None
     if name in RELEASED_SCHEDULES:

@@ -24,6 +24,7 @@ import numpy as np
 
 from stoch2_policy.env import EnvConfig, Stoch2BoundEnv
 from stoch2_sim.config import SimConfig
+from stoch2_sim.geometry import wrap_angle
 
 INFO_KEYS = {"speed": "speed_mps", "energy": "energy_j", "r_vel": "reward/velocity",
              "r_energy": "reward/energy"}
@@ -167,7 +168,7 @@ class RolloutRunner:
             obs, _, term, trunc, info = env.step(actor(obs).astype(np.float32))
             speeds.append(info["speed_mps"])  # their mean is the distance over the time
             now = env.heading_rad()
-            drift += (now - heading + np.pi) % (2.0 * np.pi) - np.pi
+            drift += wrap_angle(now - heading)
             heading = now
         speed, steps = float(np.mean(speeds)), len(speeds)
         return {"speed_mps": speed, "fell": bool(term), "steps": steps, "v_des": v_des,

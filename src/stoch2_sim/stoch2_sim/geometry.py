@@ -7,6 +7,12 @@ import math
 import numpy as np
 
 
+def wrap_angle(angle: float) -> float:
+    """An angle [rad] wrapped to [-pi, pi): the step between two headings, one heading's
+    offset from another."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
 def unit(angle: np.ndarray | float) -> np.ndarray:
     """Unit vector(s) at `angle` [rad], counter-clockwise from +x; shape (..., 2)."""
     angle = np.asarray(angle, dtype=float)
