@@ -140,15 +140,19 @@ def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
 def test_lockstep_graph_runs_a_released_schedule_with_body_rates_as_in_process(tmp_path):
     """The released rigid speed schedule at 2.0 m/s, a speed other than its fastest (so the
     policy node switches entry before its first state). Its entries are learned-rhythm
-    policies with the lateral stabiliser, and the 2.0 m/s one also takes the body rates,
-    which the schedule's prior differences from the quaternions. The phase, the stabiliser's
-    last angles and heading reference and the rates' last angles are controller state,
-    which the node must step exactly as run_trial does. Through the graph against
-    run_trial, to 1e-9."""
+    policies with the lateral stabiliser; the 2.0 m/s one is interpolated, 0.6 of the 1.5
+    m/s entry's output (which steers and takes no body rates) and 0.4 of the 2.5 m/s one's
+    (which takes the body rates, differenced by the schedule's prior from the quaternions,
+    and does not steer). The phase, the stabiliser's last angles and heading reference and
+    the rates' last angles are controller state, which the node must step exactly as
+    run_trial does. Through the graph against run_trial, to 1e-9."""
     graph = _run_graph(tmp_path, "rigid_speeds", RHYTHM_SECONDS, v_des=2.0, spine="rigid")
     assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
     controller = make_controller("rigid_speeds", 2.0)
-    assert controller.active.prior.rate_inputs and controller.prior.rate_inputs
+    low, high = (controller.policies[v] for v in (controller.active.low, controller.active.high))
+    assert 0.0 < controller.active.weight < 1.0 and controller.prior.rate_inputs
+    assert low.prior.steers and not low.prior.rate_inputs
+    assert high.prior.rate_inputs and not high.prior.steers
     act, offsets, frequencies = controller.act, [], []
 
     def recording_act(observation, time_s):

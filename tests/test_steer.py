@@ -4,6 +4,7 @@ the env, policy files, warm starts and schedules, and the heading term of the re
 import json
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -154,12 +155,11 @@ def test_a_warm_start_adds_the_steering_output_through_zero_weights(tmp_path):
 
 
 def test_a_schedule_mixes_a_steering_entry_with_entries_that_have_none(tmp_path):
-    from stoch2_policy.controllers import policy_path
     from stoch2_policy.policy_file import load_policy
     from stoch2_policy.schedule import ScheduleError, read_schedule, write_schedule
 
     _, path = _steer_file(tmp_path)
-    V2 = policy_path("rigid_speeds").parent / "rigid_speeds" / "v2.pt"
+    V2 = Path(__file__).parents[1] / "docs/study/policies/rigid_speeds_v2_stop15/v2.pt"
     mixed = read_schedule(write_schedule(tmp_path / "mixed.schedule.json", {
         1.5: str(path), 2.0: str(V2)}, blend_s=0.0))
     assert mixed.prior.steers and mixed.prior.lateral.config.steer_residual == 0.3

@@ -35,4 +35,4 @@ points:
      init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}
   - {name: rigid_v2.0, v_des: 2.0, spine: rigid, seed: 1, critic_warmup: 5, w_pitch: 2.0,
      observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v2.pt}
+     init_from: docs/study/policies/rigid_speeds_v2_stop15/v2.pt}

@@ -26,6 +26,6 @@ settings:
   ppo.value_norm: true
 points:
   - {name: rigid_v2.0_steer_sigma_seed0, v_des: 2.0, seed: 0, w_pitch: 2.0, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v2.pt}
+     init_from: docs/study/policies/rigid_speeds_v2_stop15/v2.pt}
   - {name: rigid_v2.0_steer_sigma_seed1, v_des: 2.0, seed: 1, w_pitch: 2.0, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v2.pt}
+     init_from: docs/study/policies/rigid_speeds_v2_stop15/v2.pt}

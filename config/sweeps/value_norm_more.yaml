@@ -30,7 +30,7 @@ points:
   - {name: spine7_v2.0_vn, v_des: 2.0, spine: active, seed: 0,
      init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}
   - {name: rigid_v2.0_vn, v_des: 2.0, spine: rigid, seed: 0, w_pitch: 2.0, observe_rates: true,
-     init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v2.pt}
+     init_from: docs/study/policies/rigid_speeds_v2_stop15/v2.pt}
   - {name: rigid_v0.5_vn_seed2, v_des: 0.5, spine: rigid, seed: 2, sigma: 0.3,
      init_from: src/stoch2_policy/stoch2_policy/policies/rigid_speeds/v0.5.pt}
   - {name: rigid_v1.0_vn_seed3, v_des: 1.0, spine: rigid, seed: 3, observe_rates: true,

@@ -142,9 +142,11 @@ SCHEDULE_SUFFIX = ".schedule.json"  # schedule.SUFFIX, without importing torch h
 RELEASED_SCHEDULES = {"spine_speeds": "spine_speeds.schedule.json",
                       "rigid_speeds": "rigid_speeds.schedule.json"}
 """Speed schedules in stoch2_policy/policies/ (schedule.py): each model's fixed-speed
-lateral policies at 0.5, 1.0, 1.5, 2.0 and 2.5 m/s (7 N m spine motors for the spine,
-each entry the best of its training seeds on held-out 60 s runs, docs/study/README.md)
-behind one controller; the command picks the policy."""
+lateral policies (7 N m spine motors for the spine, each entry the best of its training
+seeds on held-out 60 s runs, docs/study/README.md) behind one controller; the command
+picks the policy. Entries at 0.5-2.5 m/s: the rigid one's 2.0 m/s entry and the spine
+one's 1.5 m/s entry are interpolated between their neighbours, and the spine one runs
+slower commands on its slowest entry (the files say which)."""
 
 
 def policy_path(name: str) -> Path:
