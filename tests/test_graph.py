@@ -148,6 +148,7 @@ def test_lockstep_graph_runs_a_released_schedule_with_body_rates_as_in_process(t
     run_trial does. Through the graph against run_trial, to 1e-9."""
     graph = _run_graph(tmp_path, "rigid_speeds", RHYTHM_SECONDS, v_des=2.0, spine="rigid")
     assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
+    assert "study's policies" not in graph["logs"]["policy"]  # a schedule: no warning
     controller = make_controller("rigid_speeds", 2.0)
     low, high = (controller.policies[v] for v in (controller.active.low, controller.active.high))
     assert 0.0 < controller.active.weight < 1.0 and controller.prior.rate_inputs

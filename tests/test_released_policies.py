@@ -91,3 +91,27 @@ def test_lateral_policies_bound_and_hold_their_heading(name, v_des, seed, fast_a
     assert trial["mean_speed_mps"] >= fast_at_least
     assert abs(trial["yaw_drift_deg"]) <= 3.0
     assert make_controller(name).metadata["lateral"]["kp_yaw"] > 0
+
+
+def test_the_policy_node_warns_of_a_study_policy_and_not_of_a_schedule():
+    from stoch2_policy.controllers import RELEASED_SCHEDULES, study_policy_note
+
+    for name in RELEASED_POLICIES:
+        note = study_policy_note(name)
+        assert note.startswith(f"{name} is one of the study's policies")
+        assert all(schedule in note for schedule in RELEASED_SCHEDULES)
+    for name in (*RELEASED_SCHEDULES, "scripted", "runs/x/policy.pt", "spine_lateral.pt"):
+        assert study_policy_note(name) is None
+
+
+def test_a_policy_node_started_with_a_study_policy_logs_the_warning(capfd):
+    import rclpy
+
+    from stoch2_policy.policy_node import PolicyNode
+
+    rclpy.init(args=["--ros-args", "-p", "controller:=rigid_rhythm", "-p", "spine_mode:=rigid"])
+    try:
+        PolicyNode().destroy_node()
+    finally:
+        rclpy.shutdown()
+    assert "rigid_rhythm is one of the study's policies" in capfd.readouterr().err

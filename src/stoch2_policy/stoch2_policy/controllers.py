@@ -23,7 +23,8 @@ RELEASED_POLICIES = {"spine": "spine.pt", "rigid": "rigid.pt",
                      "spine16_lateral": "spine16_lateral.pt",
                      "spine_lateral_v1.5": "spine_lateral_v1.5.pt",
                      "rigid_lateral_v1.5": "rigid_lateral_v1.5.pt"}
-"""Names of the released policies in stoch2_policy/policies/: fixed-speed (2.0 m/s) ones,
+"""Names of the study's released policies in stoch2_policy/policies/ (to run the robot over
+0.5-2.5 m/s, use RELEASED_SCHEDULES; study_policy_note): fixed-speed (2.0 m/s) ones,
 speed-conditioned ones (`_cmd`, the target speed is an input) and fixed-speed ones that
 set the bound's rhythm themselves (`_rhythm`, prior "rhythm"), and the headline's seed 0
 of each setting: the learned rhythm with the lateral stabiliser (`_lateral`, 2.0 m/s, or
@@ -147,6 +148,19 @@ seeds on held-out 60 s runs, docs/study/README.md) behind one controller; the co
 picks the policy. Entries at 0.5-2.5 m/s: the rigid one's 2.0 m/s entry and the spine
 one's 1.5 m/s entry are interpolated between their neighbours, and the spine one runs
 slower commands on its slowest entry (the files say which)."""
+
+
+def study_policy_note(name: str) -> str | None:
+    """What the policy node warns of when started with one of RELEASED_POLICIES (None for a
+    speed schedule, the scripted bound or a file path): those are the study's policies, each
+    trained for one setting, and are not held to the schedules' standard of 60 s without a
+    fall at every speed."""
+    if name not in RELEASED_POLICIES:
+        return None
+    return (f"{name} is one of the study's policies, trained for one setting; it is not held "
+            f"to the speed schedules' 60 s no-fall standard and may fall in long runs. To run "
+            f"the robot use {' or '.join(RELEASED_SCHEDULES)} (docs/study/README.md, 'Bounds "
+            f"that last').")
 
 
 def policy_path(name: str) -> Path:

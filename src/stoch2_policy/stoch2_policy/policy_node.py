@@ -31,6 +31,7 @@ from stoch2_policy.controllers import (
     RELEASED_SCHEDULES,
     command,
     make_controller,
+    study_policy_note,
 )
 from stoch2_policy.observation import assemble
 from stoch2_sim import interfaces as I
@@ -118,6 +119,8 @@ class PolicyNode(Node):
         self.controller = make_controller(params["controller"], params["v_des"],
                                           params["stand_s"], params["stand_blend_s"])
         check_policy_spine(self.spine_mode, self.controller)
+        if (note := study_policy_note(params["controller"])) is not None:
+            self.get_logger().warning(note)
         self.driver = (params["driver_node"], params["driver_wait_s"])
         self.rt_priority = params["rt_priority"]
         self.add_on_set_parameters_callback(self._on_set_parameters)
