@@ -146,9 +146,10 @@ def test_released_schedules_still_run_every_speed_in_one_run(name):
 @pytest.mark.parametrize("name", sorted(RELEASED_SCHEDULES))
 def test_released_schedules_cover_the_study_speeds(name):
     schedule = make_controller(name)
-    assert schedule.commands == (0.5, 2.5)  # spine: 1.0-2.5 trained, below 1.0 the 1.0 entry
-    assert schedule.speeds == ((1.0, 1.5, 2.0, 2.5) if name.startswith("spine")
+    assert schedule.commands == (0.5, 2.5)  # spine: 0.75-2.5 trained, below it the 0.75 entry
+    assert schedule.speeds == ((0.75, 1.0, 1.5, 2.0, 2.5) if name.startswith("spine")
                                else (0.5, 1.0, 1.5, 2.0, 2.5))
+    assert schedule.nearest(0.5) == (0.75 if name.startswith("spine") else 0.5)
     assert schedule.metadata["spine"] == ("active" if name.startswith("spine") else "rigid")
     assert np.isfinite(schedule.metadata["v_des"])
     for speed, policy in schedule.policies.items():  # each entry keeps its provenance
