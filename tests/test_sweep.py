@@ -96,8 +96,25 @@ def _curve_updates(folder: Path) -> list[int]:
         return [int(r["update"]) for r in csv.DictReader(f)]
 
 
+def _trainers_of(folder: Path) -> list[int]:
+    """Pids of live training processes writing to `folder`."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        try:
+            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
+        except OSError:  # not a process, or gone
+            continue
+        if b"stoch2_policy.train" in cmdline and str(folder).encode() in cmdline:
+            pids.append(int(proc.name))
+    return pids
+
+
+UPDATES = 40  # enough that the run cannot end in the seconds its trainer takes to stop
+
+
 def test_a_killed_sweep_resumes_its_run_from_the_checkpoint(tmp_path, capsys):
-    path = _sweep_file(tmp_path, {**TINY, "steps": 128 * 16, "eval_every": 4}, {"seed": [3]})
+    path = _sweep_file(tmp_path, {**TINY, "steps": 128 * UPDATES, "eval_every": 4},
+                       {"seed": [3]})
     out, folder = tmp_path / "out", tmp_path / "out" / "seed-3"
     proc = subprocess.Popen([sys.executable, "-m", "stoch2_policy.sweep", str(path), "--out",
                              str(out)], start_new_session=True, stdout=subprocess.DEVNULL,
@@ -105,19 +122,24 @@ def test_a_killed_sweep_resumes_its_run_from_the_checkpoint(tmp_path, capsys):
     deadline = time.time() + 120
     while time.time() < deadline and not (
             (folder / "checkpoint.pt").is_file() and len(_curve_updates(folder)) >= 3):
-        time.sleep(0.5)
+        time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=30)
-    time.sleep(2.0)  # the trainer gets SIGTERM from its dying parent and stops
-    assert run_status(folder, 128 * 16) == "interrupted"
-    done_before = len(_curve_updates(folder))
-    assert 3 <= done_before < 16
+    # the trainer gets SIGTERM when its Ray worker dies (which can take Ray a few seconds
+    # after its driver is killed), saves its checkpoint and stops: no orphan is left
+    killed = time.time()
+    while _trainers_of(folder) and time.time() < killed + 60:
+        time.sleep(0.2)
+    assert not _trainers_of(folder), "the killed sweep's trainer is still running"
+    stopped_s, done_before = time.time() - killed, len(_curve_updates(folder))
+    assert run_status(folder, 128 * UPDATES) == "interrupted", (stopped_s, done_before)
+    assert 3 <= done_before < UPDATES
     capsys.readouterr()
     assert main([str(path), "--out", str(out)]) == 0
     assert "seed-3: resuming" in capsys.readouterr().out
-    assert _curve_updates(folder) == list(range(1, 17))  # continued, nothing repeated
+    assert _curve_updates(folder) == list(range(1, UPDATES + 1))  # continued, none repeated
     provenance = json.loads((folder / "provenance.json").read_text())
-    assert provenance["env_steps"] == 128 * 16 and not provenance["interrupted"]
+    assert provenance["env_steps"] == 128 * UPDATES and not provenance["interrupted"]
 
 
 @pytest.mark.parametrize("grid, settings, match", [
