@@ -288,3 +288,21 @@ def test_ctrl_c_during_training_leaves_a_usable_checkpoint(tmp_path, envs):
     state = torch.load(ckpt, weights_only=True)
     assert state["env_steps"] >= 128
     read_policy(tmp_path / "policy.pt")
+
+
+def test_ctrl_c_while_the_policy_node_waits_for_its_driver_exits_cleanly():
+    import select
+
+    cmd = [sys.executable, "-m", "stoch2_policy.policy_node", "--ros-args",
+           "-p", "driver_node:=no_such_driver", "-p", "driver_wait_s:=60.0"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen, deadline = "", time.time() + 60
+    while "controller scripted" not in seen and time.time() < deadline:  # built, now waiting
+        if select.select([proc.stderr], [], [], 0.5)[0]:
+            seen += proc.stderr.readline()
+    assert "controller scripted" in seen, seen
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, seen + err
+    assert "interrupted while starting" in err and "Traceback" not in seen + err

@@ -181,7 +181,9 @@ def run_node(name: str, make_node, spin=spin_until_signal, args: list[str] | Non
     """Entry-point body of every node: init, build, spin, then `node.finish()` and shut down.
 
     A ValueError while building or spinning (bad parameters, a bad file) becomes a one-line
-    error and exit code 2. rclpy's own signal handlers stay off (see spin_until_signal).
+    error and exit code 2; a Ctrl-C before the spin loop (the policy node waiting for its
+    driver, say) a one-line message and exit code 130. rclpy's own signal handlers stay off
+    (see spin_until_signal).
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
@@ -191,6 +193,9 @@ def run_node(name: str, make_node, spin=spin_until_signal, args: list[str] | Non
     except ValueError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C before spin_until_signal's own handlers (start-up waits)
+        print(f"{name}: interrupted while starting", file=sys.stderr)
+        return 130
     finally:
         if node is not None:
             node.finish()
