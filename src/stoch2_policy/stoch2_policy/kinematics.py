@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from stoch2_sim.geometry import circle_intersection, unit
+from stoch2_sim.geometry import circle_intersection, unit, wrap_angle
 from stoch2_sim.robot import (
     FOOT_ALPHA_RANGE_RAD,
     FOOT_R_RANGE_M,
@@ -35,10 +35,6 @@ class LegAngles(NamedTuple):
 
 def _angle(v: np.ndarray) -> np.ndarray:
     return np.arctan2(v[..., 1], v[..., 0])
-
-
-def _wrap(angle: np.ndarray) -> np.ndarray:
-    return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
 
 class _Ops(NamedTuple):
@@ -109,7 +105,7 @@ def _ik_parts(x, y, ops: _Ops = _NP) -> tuple:
     theta_u, _, _, cx, cy = _closure_parts(x, y, ops)
     kx, ky = cx - _KNEE_X, cy - _KNEE_Y
     theta_k = ops.atan2(ky, kx) + _inner_angle(LEG.l4, ops.hypot(kx, ky), LEG.l3, ops)
-    return _wrap(theta_u - LEG.hip_zero), _wrap(theta_k - LEG.knee_zero)
+    return wrap_angle(theta_u - LEG.hip_zero), wrap_angle(theta_k - LEG.knee_zero)
 
 
 def ik_xy(foot_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -165,8 +161,8 @@ def fk_xy(hip: np.ndarray, knee: np.ndarray) -> np.ndarray:
 def passive_angles(hip: np.ndarray, knee: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """URDF angles of the passive lower-hip and lower-knee joints that close the loop."""
     links = fk_links(hip, knee)
-    lower_hip = _wrap(links["theta_lower_hip"] - _ZERO["lower_hip"] - np.asarray(hip))
-    lower_knee = _wrap(links["theta_lower_knee"] - _ZERO["lower_knee"] - np.asarray(knee))
+    lower_hip = wrap_angle(links["theta_lower_hip"] - _ZERO["lower_hip"] - np.asarray(hip))
+    lower_knee = wrap_angle(links["theta_lower_knee"] - _ZERO["lower_knee"] - np.asarray(knee))
     return lower_hip, lower_knee
 
 

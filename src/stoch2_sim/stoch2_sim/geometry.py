@@ -7,9 +7,9 @@ import math
 import numpy as np
 
 
-def wrap_angle(angle: float) -> float:
-    """An angle [rad] wrapped to [-pi, pi): the step between two headings, one heading's
-    offset from another."""
+def wrap_angle(angle):
+    """An angle [rad] (a float or a numpy array) wrapped to [-pi, pi): the step between two
+    headings, one heading's offset from another, a joint angle from its zero."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
