@@ -32,6 +32,18 @@ def test_a_pinned_child_and_every_thread_it_starts_run_on_its_cpus():
     assert bringup._child_setup(0, ()) is None  # nothing asked: the child as it was
 
 
+@pytest.mark.skipif(not bringup.AUTOGROUP.exists(), reason="kernel without autogroup scheduling")
+def test_a_niced_node_in_its_own_session_gets_the_nice_level_for_its_scheduling_group_too():
+    # Under autogroups a process's nice ranks it only inside its session; the recorder
+    # starts in a session of its own, so its nice level must reach the group to mean anything.
+    code = "import os; print(os.getpriority(os.PRIO_PROCESS, 0)); print(open('/proc/self/autogroup').read())"
+    out = subprocess.run([sys.executable, "-c", code], start_new_session=True,
+                         preexec_fn=bringup._child_setup(5, ()), capture_output=True, text=True,
+                         check=True).stdout.splitlines()
+    assert int(out[0]) == os.getpriority(os.PRIO_PROCESS, 0) + 5
+    assert out[1].split()[-2:] == ["nice", "5"], out[1]  # "/autogroup-N nice 5"
+
+
 def test_the_bench_pins_sim_apart_from_policy_and_recorder_and_reports_it():
     cpus = dict(pinned_cpus())
     if len(os.sched_getaffinity(0)) >= 2:

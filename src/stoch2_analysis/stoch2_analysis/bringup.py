@@ -40,7 +40,8 @@ class BringupConfig:
     drain_s: float = 0.5  # [s] wall pause before stopping the recorder
     log_dir: str = ""  # each node's output goes to <log_dir>/<node>.log; empty: inherited
     wall_limit_s: float = 0.0  # [s] wall-clock limit on the whole run (0: none)
-    recorder_nice: int = 5  # the recorder yields the CPU to the control loop (0: same)
+    recorder_nice: int = 5  # the recorder yields the CPU to the control loop (0: same;
+    #                         applied to its session's scheduling group: _autogroup_nice)
     cpus: tuple[tuple[str, tuple[int, ...]], ...] = ()  # (node, CPUs) to pin it to, as
     #                                                   `taskset -c` would; absent: any CPU
 
@@ -68,15 +69,40 @@ def parse_cpus(items: list[str]) -> tuple[tuple[str, tuple[int, ...]], ...]:
     return tuple(out)
 
 
+AUTOGROUP = Path("/proc/self/autogroup")
+
+
+def _autogroup_nice(nice: int, tries: int = 5) -> None:
+    """Give the calling process's scheduling group the nice level `nice`.
+
+    Under Linux's autogroup scheduling (kernel.sched_autogroup_enabled, on in most
+    distributions' kernels) every session is a scheduling group, and CPU time is shared
+    between groups first: a process's own nice level only ranks it among the processes of
+    its session. Each node starts in a session of its own, so its nice level means nothing
+    against the other nodes unless its group gets it too. Without autogroups there is no
+    file and nothing to do. The kernel lets an unprivileged process raise its group's
+    nice level at most once per 0.1 s across the machine (EAGAIN): retried."""
+    for attempt in range(tries):
+        try:
+            AUTOGROUP.write_text(str(nice))
+            return
+        except FileNotFoundError:
+            return
+        except BlockingIOError:
+            time.sleep(0.11 * (attempt + 1))
+
+
 def _child_setup(nice: int, cpus: tuple[int, ...]):
-    """What a node's process does before it starts: its nice level and CPU set (every
-    thread it creates, DDS ones included, inherits both)."""
+    """What a node's process does before it starts, in its new session: its nice level
+    (its own and its scheduling group's) and CPU set (every thread it creates, DDS ones
+    included, inherits both)."""
     if not (nice or cpus):
         return None
 
     def setup() -> None:
         if nice:
             os.nice(nice)
+            _autogroup_nice(nice)
         if cpus:
             os.sched_setaffinity(0, cpus)
     return setup
