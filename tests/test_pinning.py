@@ -36,7 +36,8 @@ def test_a_pinned_child_and_every_thread_it_starts_run_on_its_cpus():
 def test_a_niced_node_in_its_own_session_gets_the_nice_level_for_its_scheduling_group_too():
     # Under autogroups a process's nice ranks it only inside its session; the recorder
     # starts in a session of its own, so its nice level must reach the group to mean anything.
-    code = "import os; print(os.getpriority(os.PRIO_PROCESS, 0)); print(open('/proc/self/autogroup').read())"
+    code = ("import os; print(os.getpriority(os.PRIO_PROCESS, 0)); "
+            "print(open('/proc/self/autogroup').read())")
     out = subprocess.run([sys.executable, "-c", code], start_new_session=True,
                          preexec_fn=bringup._child_setup(5, ()), capture_output=True, text=True,
                          check=True).stdout.splitlines()
