@@ -182,6 +182,23 @@ def test_wall_grid_runs_each_slot_once_and_counts_the_slots_a_stall_covers():
     assert grid.time_of(grid.next_slot) == pytest.approx(100.26)
 
 
+def test_loop_stats_keep_their_timings_bounded_and_count_every_one(monkeypatch):
+    ring = I.RecentValues(4)
+    for v in range(10):
+        ring.append(float(v))
+    assert (ring.count, len(ring)) == (10, 4) and sorted(ring.values()) == [6.0, 7.0, 8.0, 9.0]
+    monkeypatch.setattr(I, "KEEP_TIMINGS", 50)  # a driver's hour, shortened
+    stats = I.LoopStats(period_s=0.01)
+    for k in range(200):  # 200 states answered: the latest 50 kept, every one counted
+        stats.published(k, 1.0 + 0.01 * k)
+        stats.commanded(k, 1.0 + 0.01 * k + (0.009 if k >= 150 else 0.001))
+        stats.stepped(1.0 + 0.01 * k, late_s=0.0)
+    summary = stats.summary()
+    assert len(stats.latencies_s) == 50 and len(stats.late_s) == 50
+    assert summary["commands_timed"] == 200 and summary["steps"] == 200
+    assert summary["latency_ms_p50"] == pytest.approx(9.0)  # the latest 50, not all 200
+
+
 def test_loop_stats_count_late_and_missed_slots_against_the_grid():
     stats = I.LoopStats(period_s=0.01)
     for k in range(1, 8):  # 7 steps: 6 on time (late 1 ms), one 6 ms late

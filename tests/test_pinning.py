@@ -43,6 +43,11 @@ def test_a_niced_node_in_its_own_session_gets_the_nice_level_for_its_scheduling_
                          check=True).stdout.splitlines()
     assert int(out[0]) == os.getpriority(os.PRIO_PROCESS, 0) + 5
     assert out[1].split()[-2:] == ["nice", "5"], out[1]  # "/autogroup-N nice 5"
+    # in the parent's session (no start_new_session) the group, the caller's, is left alone
+    group = bringup.AUTOGROUP.read_text()
+    subprocess.run([sys.executable, "-c", "pass"], preexec_fn=bringup._child_setup(5, ()),
+                   check=True)
+    assert bringup.AUTOGROUP.read_text() == group
 
 
 def test_the_bench_pins_sim_apart_from_policy_and_recorder_and_reports_it():

@@ -81,7 +81,10 @@ def _autogroup_nice(nice: int, tries: int = 5) -> None:
     its session. Each node starts in a session of its own, so its nice level means nothing
     against the other nodes unless its group gets it too. Without autogroups there is no
     file and nothing to do. The kernel lets an unprivileged process raise its group's
-    nice level at most once per 0.1 s across the machine (EAGAIN): retried."""
+    nice level at most once per 0.1 s across the machine (EAGAIN): retried. Only a session
+    leader does it: a process in its parent's session would renice that whole session."""
+    if os.getsid(0) != os.getpid():
+        return
     for attempt in range(tries):
         try:
             AUTOGROUP.write_text(str(nice))

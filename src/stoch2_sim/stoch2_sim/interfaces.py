@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import importlib
 import math
-from array import array
-from collections import Counter, deque
+from collections import Counter
 from dataclasses import dataclass, field, fields
 from typing import Literal
 
@@ -379,22 +378,50 @@ class WallGrid:
         return slot, missed
 
 
+class RecentValues:
+    """The latest `size` values of a stream, in one float64 buffer (8 bytes a value, all of it
+    written at the start, so a node's memory does not grow as it fills): a driver that runs
+    for days keeps its percentiles' memory bounded. `count` is every value appended;
+    `values()` the kept ones, in no particular order."""
+
+    def __init__(self, size: int):
+        self._buf = np.full(size, np.nan)
+        self.count = 0
+
+    def append(self, value: float) -> None:
+        """Keep `value`, overwriting the oldest once the buffer is full."""
+        self._buf[self.count % self._buf.shape[0]] = value
+        self.count += 1
+
+    def __len__(self) -> int:
+        return min(self.count, self._buf.shape[0])
+
+    def values(self) -> np.ndarray:
+        """The kept values (a view)."""
+        return self._buf[:len(self)]
+
+
+KEEP_TIMINGS = 360_000
+"""Timings a driver keeps for its percentiles: the latest hour at 100 Hz (2.9 MB each)."""
+
+
 class LoopStats:
     """Timing of a driver loop: command latency per state, realtime punctuality on the grid.
 
     A realtime step is on time when it starts within half a period of its slot; a missed
     slot (stepped unpublished to catch up after a stall) counts as late; an overrun is a
-    step whose work took longer than a period.
+    step whose work took longer than a period. Counts cover the whole run, percentiles the
+    latest KEEP_TIMINGS values.
     """
 
     def __init__(self, period_s: float, keep: int = 1000):
         self.period_s = period_s
         self._published: dict[int, float] = {}
         self._keep = keep
-        self.latencies_s = array("d")  # 8 bytes a command (a list of floats holds 32)
+        self.latencies_s = RecentValues(KEEP_TIMINGS)  # the latest commands' latencies
         self.steps = 0  # steps are counted, not kept: hours of running stay in bounds
         self._first_step_s = self._last_step_s = math.nan
-        self.late_s: deque[float] = deque(maxlen=100_000)  # the latest, for the p99
+        self.late_s = RecentValues(KEEP_TIMINGS)  # the latest realtime steps' lateness
         self._slots = self._on_time = self._late = 0  # realtime slots on the wall grid
         self.missed_slots = 0
         self.overruns = 0
@@ -451,8 +478,8 @@ class LoopStats:
 
     def summary(self) -> dict:
         """Figures for the stats file."""
-        lat = np.asarray(self.latencies_s) * 1e3
-        late = np.asarray(self.late_s) * 1e3
+        lat = self.latencies_s.values() * 1e3
+        late = self.late_s.values() * 1e3
         n, span = self.steps, self._last_step_s - self._first_step_s
         return {
             "steps": n,
@@ -466,7 +493,7 @@ class LoopStats:
             "late_ms_p99": float(np.percentile(late, 99)) if len(late) else math.nan,
             "latency_ms_p50": float(np.percentile(lat, 50)) if len(lat) else math.nan,
             "latency_ms_p99": float(np.percentile(lat, 99)) if len(lat) else math.nan,
-            "commands_timed": len(lat),
+            "commands_timed": self.latencies_s.count,
         }
 
 
