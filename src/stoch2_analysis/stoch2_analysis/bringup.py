@@ -40,8 +40,10 @@ class BringupConfig:
     drain_s: float = 0.5  # [s] wall pause before stopping the recorder
     log_dir: str = ""  # each node's output goes to <log_dir>/<node>.log; empty: inherited
     wall_limit_s: float = 0.0  # [s] wall-clock limit on the whole run (0: none)
-    recorder_nice: int = 5  # the recorder yields the CPU to the control loop (0: same;
-    #                         applied to its session's scheduling group: _autogroup_nice)
+    recorder_nice: int = 0  # > 0: the recorder yields the CPU to the control loop (its
+    #                         session's scheduling group too: _autogroup_nice). 0: the
+    #                         same share; at 5 a loaded make test once recorded no
+    #                         /joint_commands, its reader matched after a 5 s run ended
     cpus: tuple[tuple[str, tuple[int, ...]], ...] = ()  # (node, CPUs) to pin it to, as
     #                                                   `taskset -c` would; absent: any CPU
 
