@@ -43,7 +43,7 @@ class BringupConfig:
     recorder_nice: int = 0  # > 0: the recorder yields the CPU to the control loop (its
     #                         session's scheduling group too: _autogroup_nice). 0: the
     #                         same share; at 5 a loaded make test once recorded no
-    #                         /joint_commands, its reader matched after a 5 s run ended
+    #                         /joint_commands in a 5 s run (late discovery, docs/interfaces.md)
     cpus: tuple[tuple[str, tuple[int, ...]], ...] = ()  # (node, CPUs) to pin it to, as
     #                                                   `taskset -c` would; absent: any CPU
 
