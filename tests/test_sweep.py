@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import psutil
 import pytest
 
 from stoch2_policy.sweep import load_sweep, main, run_status
@@ -98,15 +99,8 @@ def _curve_updates(folder: Path) -> list[int]:
 
 def _trainers_of(folder: Path) -> list[int]:
     """Pids of live training processes writing to `folder`."""
-    pids = []
-    for proc in Path("/proc").iterdir():
-        try:
-            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
-        except OSError:  # not a process, or gone
-            continue
-        if b"stoch2_policy.train" in cmdline and str(folder).encode() in cmdline:
-            pids.append(int(proc.name))
-    return pids
+    return [p.pid for p in psutil.process_iter(["cmdline"])
+            if {"stoch2_policy.train", str(folder)} <= set(p.info["cmdline"] or ())]
 
 
 UPDATES = 40  # enough that the run cannot end in the seconds its trainer takes to stop
