@@ -290,6 +290,27 @@ def test_ctrl_c_during_training_leaves_a_usable_checkpoint(tmp_path, envs):
     read_policy(tmp_path / "policy.pt")
 
 
+def test_a_start_up_wait_takes_ctrl_c_as_a_flag_and_raises_outside_rclpy():
+    import threading
+
+    from stoch2_sim.ros_node import wait_until
+
+    assert wait_until(lambda: True, 0.0) and not wait_until(lambda: False, 0.1)
+    before = signal.getsignal(signal.SIGINT)
+    polls = []
+
+    def ready():
+        polls.append(time.monotonic())
+        return False
+
+    threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        wait_until(ready, 30.0)
+    assert time.monotonic() - start < 5.0 and len(polls) > 2  # polled, then stopped by it
+    assert signal.getsignal(signal.SIGINT) is before  # the handler it replaced is back
+
+
 def test_ctrl_c_while_the_policy_node_waits_for_its_driver_exits_cleanly():
     import select
 

@@ -20,7 +20,6 @@ from array import array
 from pathlib import Path
 
 import numpy as np
-import rclpy
 from rcl_interfaces.msg import ParameterType, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter_client import AsyncParameterClient
@@ -40,11 +39,13 @@ from stoch2_sim.config import SPINE_MODES, check_spine_mode, stamp_seconds
 from stoch2_sim.ros_node import (
     GcPauses,
     log_final,
+    make_executor,
     qos_profile,
     read_parameters,
     run_node,
     set_rt_priority,
     spin_until_signal,
+    wait_until,
 )
 
 DEFAULTS = {
@@ -212,13 +213,23 @@ def check_policy_spine(spine_mode: str, controller) -> None:
 
 
 def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
-    """The driver node's spine_mode parameter, or None if it cannot be read in time."""
+    """The driver node's spine_mode parameter, or None if it cannot be read in time.
+
+    Both waits poll with wait_until, so a Ctrl-C meanwhile is taken between rclpy calls
+    (KeyboardInterrupt from wait_until) and never thrown into rclpy's own code."""
     client = AsyncParameterClient(node, driver)
-    if not client.wait_for_services(timeout_sec=wait_s):
+    if not wait_until(client.services_are_ready, wait_s):
         return None
     future = client.get_parameters(["spine_mode"])
-    rclpy.spin_until_future_complete(node, future, timeout_sec=wait_s)
-    result = future.result()
+    executor = make_executor()
+    executor.add_node(node)
+    try:
+        wait_until(lambda: executor.spin_once(timeout_sec=0.01) or future.done(), wait_s,
+                   poll_s=0.0)
+    finally:
+        executor.remove_node(node)
+        executor.shutdown()
+    result = future.result() if future.done() else None
     if result is None or not result.values:
         return None
     value = result.values[0]

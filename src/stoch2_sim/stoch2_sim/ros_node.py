@@ -7,6 +7,7 @@ import os
 import signal
 import sys
 import time
+from contextlib import contextmanager
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -108,6 +109,45 @@ def make_executor():
     return EventsExecutor()
 
 
+def catch_signals() -> tuple[list[int], dict]:
+    """From now on SIGINT/SIGTERM append their number to the returned list; also returns
+    the handlers they had."""
+    caught: list[int] = []
+    before = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum))
+              for sig in (signal.SIGINT, signal.SIGTERM)}
+    return caught, before
+
+
+@contextmanager
+def signals_as_flag():
+    """Within the block SIGINT/SIGTERM append their number to the yielded list instead of
+    raising; the previous handlers come back at its end.
+
+    A KeyboardInterrupt thrown into rclpy's own code (between taking and releasing a
+    handle, say) can leave the node unable to be destroyed; a flag the caller checks
+    between rclpy calls cannot."""
+    caught, before = catch_signals()
+    try:
+        yield caught
+    finally:
+        for sig, handler in before.items():
+            signal.signal(sig, handler)
+
+
+def wait_until(ready, timeout_s: float, poll_s: float = 0.05) -> bool:
+    """Poll ready() until it is true or timeout_s [s] of wall time passed; returns ready().
+
+    For start-up waits: a SIGINT/SIGTERM meanwhile raises KeyboardInterrupt from here,
+    outside rclpy (see signals_as_flag), which run_node turns into exit code 130."""
+    deadline = time.monotonic() + timeout_s
+    with signals_as_flag() as caught:
+        while not caught and not ready() and time.monotonic() < deadline:
+            time.sleep(poll_s)
+    if caught:
+        raise KeyboardInterrupt
+    return bool(ready())
+
+
 def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int | None:
     """Spin until SIGINT/SIGTERM or done(); returns the signal number, if any.
 
@@ -118,9 +158,7 @@ def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int 
     loop, the objects built at start-up are frozen out of the garbage collector's reach
     (freeze_startup_objects).
     """
-    caught: list[int] = []
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda signum, frame: caught.append(signum))
+    caught, _ = catch_signals()  # kept after the loop: a second Ctrl-C must not cut finish()
     executor = make_executor()
     executor.add_node(node)
     freeze_startup_objects()
