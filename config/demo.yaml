@@ -13,7 +13,7 @@ sim_node:
     start_noise_rad: 0.01     # [rad] as EvalConfig's trials
     watchdog_timeout_s: 2.0   # [s] wall without a good command before the watchdog acts
     wait_subscribers: 2       # policy + recorder on /joint_states before t = 0
-    wait_all_topics: true     # and the recorder on every state topic
+    wait_all_topics: true     # and the recorder on every state topic and on /joint_commands
 policy_node:
   # controller (default scripted), spine_mode (default active; must match sim_node's and
   # the policy file's), v_des: stoch2_policy.policy_node.DEFAULTS

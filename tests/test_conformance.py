@@ -235,3 +235,31 @@ def test_watchdog_trips_when_commands_stop_and_driver_keeps_publishing(driver):
     assert _keeps_publishing(harness, proc)
     harness.answer = True
     assert harness.wait_for(lambda: "watchdog released" in log.read_text(), 3.0)
+
+
+def test_lockstep_waits_for_a_reader_of_the_commands_besides_the_driver(tmp_path):
+    """With wait_all_topics, t = 0 waits for the recorder's /joint_commands reader too, so
+    that a bag cannot miss the first commands of a run (the stop-28 note's empty topic)."""
+    cmd = [sys.executable, "-m", "stoch2_sim.sim_node", "--ros-args", "-p", "mode:=lockstep",
+           "-p", "wait_all_topics:=true", "-p", "wait_subscribers:=1", "-p", "settle_s:=0.0",
+           "-p", "watchdog_timeout_s:=30.0", "-p", "duration_s:=5.0"]
+    log = tmp_path / "driver.log"
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+    with open(log, "w") as out:
+        proc = subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT)
+    harness = Harness()  # a reader on every state topic and a command writer: no other reader
+    try:
+        assert harness.wait_for(lambda: harness.node.count_subscribers(
+            I.JOINT_COMMANDS.name) >= 1 and harness.node.count_publishers(I.CLOCK.name) >= 1,
+            30.0), log.read_text()
+        assert not harness.wait_for(lambda: harness.count() > 0, 3.0), "started without it"
+        harness.node.create_subscription(JointState, I.JOINT_COMMANDS.name, lambda msg: None,
+                                         qos_profile(I.JOINT_COMMANDS.qos))
+        assert harness.wait_for(lambda: harness.count() > 20, 30.0), log.read_text()
+    finally:
+        harness.close()
+        proc.send_signal(2)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()

@@ -266,7 +266,7 @@ class SimNodeSettings:
     watchdog_action: WatchdogAction = WatchdogConfig().action  # 'hold' or 'damp' when tripped
     max_command_age_s: float = 0.05  # [s] realtime: oldest state a command may answer
     wait_subscribers: int = 1  # lockstep: /joint_states subscriptions before the first step
-    wait_all_topics: bool = False  # lockstep: also wait for a subscriber on every state topic
+    wait_all_topics: bool = False  # also wait for a reader of each state topic, and of commands
     settle_s: float = 0.3  # [s] wall pause after discovery before publishing t = 0
     log_throttle_s: float = 1.0  # [s] at most one bad-command log line per reason per period
     stats_file: str = ""  # write loop timing and counts here as JSON at exit (empty: don't)

@@ -181,13 +181,19 @@ class SimNode(Node):
     def _peers_ready(self) -> bool:
         """Subscribers (and, in lockstep, a command publisher) are there before t = 0.
 
-        Realtime waits too, so that a recorder started with the graph misses nothing.
+        Realtime waits too, so that a recorder started with the graph misses nothing. With
+        wait_all_topics the command topic needs a reader besides this node's own (the
+        recorder's): graph discovery, as this node sees it, not the policy's writer matching
+        that reader, which no other node can see; settle_s covers the difference.
         """
         s = self.settings
         pubs = self.pubs.values() if s.wait_all_topics else []
         policy = s.mode == "realtime" or self.sub.get_publisher_count() >= 1
+        commands_read = (not s.wait_all_topics
+                         or self.count_subscribers(I.JOINT_COMMANDS.name) >= 2)
         return (self.pubs[I.JOINT_STATES.name].get_subscription_count() >= s.wait_subscribers
-                and policy and all(p.get_subscription_count() >= 1 for p in pubs))
+                and policy and commands_read
+                and all(p.get_subscription_count() >= 1 for p in pubs))
 
     def _try_start(self) -> None:
         if not self._peers_ready():
