@@ -67,3 +67,20 @@ def test_replay_while_recording_gives_the_same_messages(tmp_path):
     by_topic = lambda msgs: {t: [d for _, tt, d in msgs if tt == t]  # noqa: E731
                              for t in {m[1] for m in msgs}}
     assert by_topic(second) == by_topic(first)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_looping_replay_stops_cleanly_on_ctrl_c_and_sigterm(tmp_path, sig):
+    original = _bag(tmp_path / "original", steps=20)
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+    play = subprocess.Popen([sys.executable, "-m", "stoch2_analysis.replay_node", "--ros-args",
+                             "-p", f"bag:={original}", "-p", "loop:=true", "-p",
+                             "wait_subscribers_s:=0.0"], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    time.sleep(3.0)  # started and looping over its 0.2 s bag
+    assert play.poll() is None
+    play.send_signal(sig)
+    out, _ = play.communicate(timeout=15)
+    assert play.returncode == 0 and "Traceback" not in out, out
+    published = int(out.rsplit("published ", 1)[1].split()[0])
+    assert published > 60, out  # more than one pass of the 60 messages

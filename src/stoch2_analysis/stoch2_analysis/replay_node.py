@@ -17,7 +17,7 @@ from rclpy.node import Node
 from stoch2_analysis.bag_reader import read_raw
 from stoch2_analysis.replay import ReplayConfig, schedule
 from stoch2_sim import interfaces as I
-from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node
+from stoch2_sim.ros_node import log_final, qos_profile, read_parameters, run_node, signals_as_flag
 
 DEFAULTS = {"bag": "", "rate": 1.0, "start_offset_s": 0.0, "loop": False, "topics": [""],
             "wait_subscribers_s": 2.0}
@@ -48,23 +48,25 @@ class ReplayNode(Node):
         self.wait_s = p["wait_subscribers_s"]
         self.published = 0
 
-    def _wait_for_subscribers(self) -> None:
+    def _wait_for_subscribers(self, stop) -> None:
         deadline = time.monotonic() + self.wait_s
-        while time.monotonic() < deadline and not all(
+        while not stop() and time.monotonic() < deadline and not all(
                 pub.get_subscription_count() for pub in self.pubs.values()):
             rclpy.spin_once(self, timeout_sec=0.05)
 
-    def play(self) -> None:
-        """Publish every scheduled message at its time (wall clock, scaled by the rate)."""
-        self._wait_for_subscribers()
+    def play(self, stop=lambda: False) -> None:
+        """Publish every scheduled message at its time (wall clock, scaled by the rate),
+        until stop() is true (checked between messages and every 0.05 s of a wait)."""
+        self._wait_for_subscribers(stop)
         start, last = time.monotonic(), 0.0
         for at, topic, data in schedule(self.messages, self.config):
             if at < last:  # a new loop pass
                 start = time.monotonic()
             last = at
-            delay = start + at - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
+            while not stop() and (delay := start + at - time.monotonic()) > 0:
+                time.sleep(min(delay, 0.05))
+            if stop():
+                return
             self.pubs[topic].publish(data)
             self.published += 1
 
@@ -74,11 +76,11 @@ class ReplayNode(Node):
 
 
 def _play(node: ReplayNode) -> None:
-    try:
-        node.play()
-        time.sleep(0.5)  # let reliable deliveries finish before the publishers go
-    except KeyboardInterrupt:
-        pass
+    """Play; Ctrl-C (or SIGTERM) stops it between messages, never inside rclpy."""
+    with signals_as_flag() as caught:
+        node.play(stop=lambda: bool(caught))
+        if not caught:
+            time.sleep(0.5)  # let reliable deliveries finish before the publishers go
 
 
 def main(argv: list[str] | None = None) -> int:
