@@ -11,6 +11,7 @@ import sys
 import threading
 import time
 from collections import defaultdict
+from contextlib import contextmanager
 
 import numpy as np
 import pytest
@@ -40,9 +41,9 @@ def _stamp(msg) -> int:
 class Harness:
     """An in-process rclpy node that records the driver's topics and answers its states."""
 
-    def __init__(self):
+    def __init__(self, domain_id: int | None = None):
         self.context = rclpy.Context()
-        rclpy.init(context=self.context)
+        rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node("conformance_harness", context=self.context)
         self.received = defaultdict(list)  # topic -> [(wall s, msg)]
         self.answer = True
@@ -95,16 +96,18 @@ class Harness:
         rclpy.shutdown(context=self.context)
 
 
-@pytest.fixture(scope="module", params=DRIVERS, ids=lambda cmd: " ".join(cmd[1:4]))
-def driver(request, tmp_path_factory):
-    log = tmp_path_factory.mktemp("driver") / "driver.log"
+@contextmanager
+def driver_and_harness(cmd: list[str], log, domain_id: int | None = None):
+    """The driver's process (output to `log`) and a Harness, on `domain_id` (default: the
+    test's ROS_DOMAIN_ID); both stopped at the end."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
     with open(log, "w") as out:
-        proc = subprocess.Popen(request.param, env=env, stdout=out, stderr=subprocess.STDOUT)
-    harness = Harness()
+        proc = subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT)
+    harness = Harness(domain_id)
     try:
-        assert harness.wait_for(lambda: harness.count() > 20, 30.0), log.read_text()
-        yield harness, proc, log
+        yield harness, proc
     finally:
         harness.close()
         proc.send_signal(2)
@@ -112,6 +115,14 @@ def driver(request, tmp_path_factory):
             proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
+
+
+@pytest.fixture(scope="module", params=DRIVERS, ids=lambda cmd: " ".join(cmd[1:4]))
+def driver(request, tmp_path_factory):
+    log = tmp_path_factory.mktemp("driver") / "driver.log"
+    with driver_and_harness(request.param, log) as (harness, proc):
+        assert harness.wait_for(lambda: harness.count() > 20, 30.0), log.read_text()
+        yield harness, proc, log
 
 
 def _keeps_publishing(harness, proc, messages: int = 10, timeout_s: float = 10.0) -> bool:
@@ -244,11 +255,8 @@ def test_lockstep_waits_for_a_reader_of_the_commands_besides_the_driver(tmp_path
            "-p", "wait_all_topics:=true", "-p", "wait_subscribers:=1", "-p", "settle_s:=0.0",
            "-p", "watchdog_timeout_s:=30.0", "-p", "duration_s:=5.0"]
     log = tmp_path / "driver.log"
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
-    with open(log, "w") as out:
-        proc = subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT)
-    harness = Harness()  # a reader on every state topic and a command writer: no other reader
-    try:
+    alone = 100 + (int(os.environ["ROS_DOMAIN_ID"]) + 50) % 100  # not the module's driver's
+    with driver_and_harness(cmd, log, alone) as (harness, _):  # no other command reader
         assert harness.wait_for(lambda: harness.node.count_subscribers(
             I.JOINT_COMMANDS.name) >= 1 and harness.node.count_publishers(I.CLOCK.name) >= 1,
             30.0), log.read_text()
@@ -256,10 +264,3 @@ def test_lockstep_waits_for_a_reader_of_the_commands_besides_the_driver(tmp_path
         harness.node.create_subscription(JointState, I.JOINT_COMMANDS.name, lambda msg: None,
                                          qos_profile(I.JOINT_COMMANDS.qos))
         assert harness.wait_for(lambda: harness.count() > 20, 30.0), log.read_text()
-    finally:
-        harness.close()
-        proc.send_signal(2)
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
