@@ -17,7 +17,8 @@ sim_node:
 policy_node:
   # controller (default scripted), spine_mode (default active; must match sim_node's and
   # the policy file's), v_des: stoch2_policy.policy_node.DEFAULTS
-  ros__parameters: {}
+  ros__parameters:
+    wait_command_readers: 2   # the sim's and the recorder's, before the first answer
 recorder_node:
   # topics (default: every contract topic), flush_period_s, compression:
   # stoch2_analysis.recorder_node.DEFAULTS

@@ -92,7 +92,8 @@ def _graph_params(path, seconds: float) -> str:
                                  wait_subscribers=2, wait_all_topics=True)
     params = {
         "sim_node": {"ros__parameters": I.to_parameters(EvalConfig().sim_config(0), settings)},
-        "policy_node": {"ros__parameters": {"controller": "scripted", "spine_mode": "active"}},
+        "policy_node": {"ros__parameters": {"controller": "scripted", "spine_mode": "active",
+                                            "wait_command_readers": 2}},
         "recorder_node": {"ros__parameters": {"topics": [t.name for t in I.TOPICS],
                                               "flush_period_s": 0.05}},
     }

@@ -32,7 +32,7 @@ def graph_config(path, controller: str = "scripted", seconds: float = SECONDS,
         "sim_node": {"ros__parameters": I.to_parameters(EvalConfig(spine=spine).sim_config(0),
                                                         settings)},
         "policy_node": {"ros__parameters": {"controller": controller, "spine_mode": spine,
-                                            "v_des": v_des}},
+                                            "v_des": v_des, "wait_command_readers": 2}},
         "recorder_node": {"ros__parameters": {"topics": [t.name for t in I.TOPICS]}},
     }
     path.write_text(yaml.safe_dump(params))

@@ -311,6 +311,21 @@ def test_a_start_up_wait_takes_ctrl_c_as_a_flag_and_raises_outside_rclpy():
     assert signal.getsignal(signal.SIGINT) is before  # the handler it replaced is back
 
 
+def test_the_policy_node_waits_for_its_command_readers_then_says_it_answers_anyway():
+    cmd = [sys.executable, "-m", "stoch2_policy.policy_node", "--ros-args", "-p",
+           "driver_node:=''", "-p", "wait_command_readers:=2", "-p", "wait_command_readers_s:=1.0"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        out, seen = "", time.time() + 60
+        while "answering anyway" not in out and time.time() < seen and proc.poll() is None:
+            out += proc.stdout.readline()
+        assert "/joint_commands has 0 readers after 1.0 s, not 2: answering anyway" in out, out
+        assert proc.poll() is None  # and it runs on
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=30)
+
+
 def test_ctrl_c_while_the_policy_node_waits_for_its_driver_exits_cleanly():
     import select
 

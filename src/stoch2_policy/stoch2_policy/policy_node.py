@@ -58,6 +58,8 @@ DEFAULTS = {
     "stats_file": "",  # write the count of commands sent here as JSON at exit (empty: don't)
     "driver_node": "sim_node",  # node whose spine_mode is checked at start ('': no check)
     "driver_wait_s": 10.0,  # [s] wall wait for the driver's parameters (then a warning)
+    "wait_command_readers": 0,  # readers /joint_commands must have matched before answering
+    "wait_command_readers_s": 10.0,  # [s] wall wait for them (then a warning)
     "rt_priority": 0,  # SCHED_FIFO priority 1-99 of the answering thread (0: normal)
 }
 SPECS = {
@@ -79,6 +81,10 @@ SPECS = {
     "stats_file": I.ParamSpec("write the count of commands sent here as JSON at exit"),
     "driver_node": I.ParamSpec("node whose spine_mode is checked at start ('': no check)"),
     "driver_wait_s": I.ParamSpec("[s] wall wait for the driver's parameters", 0.0, 600.0),
+    "wait_command_readers": I.ParamSpec("readers (the driver's, a recorder's) the command "
+                                        "publisher must have matched before the first answer",
+                                        0, 100),
+    "wait_command_readers_s": I.ParamSpec("[s] wall wait for them (then a warning)", 0.0, 600.0),
     "rt_priority": I.ParamSpec("SCHED_FIFO priority of the answering thread (0: normal)",
                                0, 99),
 }
@@ -123,6 +129,7 @@ class PolicyNode(Node):
         if (note := study_policy_note(params["controller"])) is not None:
             self.get_logger().warning(note)
         self.driver = (params["driver_node"], params["driver_wait_s"])
+        self.command_readers = (params["wait_command_readers"], params["wait_command_readers_s"])
         self.rt_priority = params["rt_priority"]
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.stats_file = params["stats_file"]
@@ -166,6 +173,18 @@ class PolicyNode(Node):
                              f"{self.spine_mode!r} but {name} spine_mode {theirs!r}")
         else:
             self.get_logger().info(f"spine_mode {theirs!r} matches {name}'s")
+
+    def wait_for_command_readers(self) -> None:
+        """Before the first answer: the command publisher has matched wait_command_readers
+        readers (its own view of the match, which only it has: a recorder that the driver
+        sees may not yet be matched to this writer, and would miss every command)."""
+        count, wait_s = self.command_readers
+        if count <= 0:
+            return
+        if wait_until(lambda: self.pub.get_subscription_count() >= count, wait_s):
+            return
+        self.get_logger().warning(f"/joint_commands has {self.pub.get_subscription_count()} "
+                                  f"readers after {wait_s} s, not {count}: answering anyway")
 
     def _on_joints(self, msg: JointState) -> None:
         stamp = _stamp(msg)
@@ -238,6 +257,7 @@ def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
 
 def _spin(node: PolicyNode) -> None:
     node.check_driver()
+    node.wait_for_command_readers()
     set_rt_priority(node, node.rt_priority)
     spin_until_signal(node)
 
