@@ -183,8 +183,8 @@ class SimNode(Node):
 
         Realtime waits too, so that a recorder started with the graph misses nothing. With
         wait_all_topics the command topic needs a reader besides this node's own (the
-        recorder's): graph discovery, as this node sees it, not the policy's writer matching
-        that reader, which no other node can see; settle_s covers the difference.
+        recorder's): graph discovery, as this node sees it. Whether the policy's writer has
+        matched that reader only the policy node sees (its wait_command_readers).
         """
         s = self.settings
         pubs = self.pubs.values() if s.wait_all_topics else []
