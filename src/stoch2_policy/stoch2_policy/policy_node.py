@@ -242,9 +242,13 @@ def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
     future = client.get_parameters(["spine_mode"])
     executor = make_executor()
     executor.add_node(node)
+
+    def answered() -> bool:
+        executor.spin_once(timeout_sec=0.01)
+        return future.done()
+
     try:
-        wait_until(lambda: executor.spin_once(timeout_sec=0.01) or future.done(), wait_s,
-                   poll_s=0.0)
+        wait_until(answered, wait_s, poll_s=0.0)
     finally:
         executor.remove_node(node)
         executor.shutdown()

@@ -141,11 +141,11 @@ def wait_until(ready, timeout_s: float, poll_s: float = 0.05) -> bool:
     outside rclpy (see signals_as_flag), which run_node turns into exit code 130."""
     deadline = time.monotonic() + timeout_s
     with signals_as_flag() as caught:
-        while not caught and not ready() and time.monotonic() < deadline:
+        while not caught and not (done := bool(ready())) and time.monotonic() < deadline:
             time.sleep(poll_s)
     if caught:
         raise KeyboardInterrupt
-    return bool(ready())
+    return done
 
 
 def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int | None:
