@@ -261,6 +261,13 @@ def test_lockstep_waits_for_a_reader_of_the_commands_besides_the_driver(tmp_path
             I.JOINT_COMMANDS.name) >= 1 and harness.node.count_publishers(I.CLOCK.name) >= 1,
             30.0), log.read_text()
         assert not harness.wait_for(lambda: harness.count() > 0, 3.0), "started without it"
-        harness.node.create_subscription(JointState, I.JOINT_COMMANDS.name, lambda msg: None,
-                                         qos_profile(I.JOINT_COMMANDS.qos))
-        assert harness.wait_for(lambda: harness.count() > 20, 30.0), log.read_text()
+        reader = rclpy.Context()  # its own node: none is added to the spinning harness
+        rclpy.init(context=reader, domain_id=alone)
+        node = rclpy.create_node("command_reader", context=reader)
+        try:
+            node.create_subscription(JointState, I.JOINT_COMMANDS.name, lambda msg: None,
+                                     qos_profile(I.JOINT_COMMANDS.qos))
+            assert harness.wait_for(lambda: harness.count() > 20, 30.0), log.read_text()
+        finally:
+            node.destroy_node()
+            rclpy.shutdown(context=reader)
