@@ -195,25 +195,9 @@ class PPO:
         if "log_probs" not in batch:
             batch = {**batch, "log_probs": self.log_prob(batch["obs"], batch["actions"])}
         t = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
-        lag_weight = None
-        if "behaviour_log_probs" in batch:
-            lag_weight = torch.exp(torch.as_tensor(batch["log_probs"], dtype=torch.float64)
-                                   - torch.as_tensor(batch["behaviour_log_probs"],
-                                                     dtype=torch.float64))
-            lag_weight = lag_weight.clamp(max=MAX_LAG_WEIGHT).float()
-        with torch.no_grad():
-            obs_n = self.model.normalizer(t["obs"])
-            scale = self.model.value_scale
-            if scale is not None:  # fit the critic to normalised returns
-                self.model.rescale_value(t["returns"])
-                targets = (t["returns"] - scale.mean) / scale.std
-                to_return_units = float(scale.var)  # the curve's value loss stays in them
-        adv = (t["advantages"] - t["advantages"].mean()) / (t["advantages"].std() + 1e-8)
-        n = obs_n.shape[0]
-        fields = {"obs": obs_n, "actions": t["actions"], "log_probs": t["log_probs"],
-                  "adv": adv, "targets": t["returns"] if scale is None else targets}
-        if lag_weight is not None:
-            fields["lag_weight"] = lag_weight
+        fields, to_return_units = self._fields(batch, t)
+        lagged = "lag_weight" in fields
+        n = fields["obs"].shape[0]
         params = list(self.model.parameters())
         size = -(-n // cfg.minibatches)  # the minibatches torch.randperm(n).chunk() gives
         stats = {"loss/policy": 0.0, "loss/value": 0.0, "loss/entropy": 0.0, "approx_kl": 0.0}
@@ -223,37 +207,67 @@ class PPO:
             shuffled = {k: v[perm] for k, v in fields.items()}
             for start in range(0, n, size):
                 mb = {k: v[start:start + size] for k, v in shuffled.items()}
-                dist = self.model.distribution(mb["obs"], validate=False)
-                logp = dist.log_prob(mb["actions"]).sum(-1)
-                ratio = torch.exp(logp - mb["log_probs"])
-                a = mb["adv"]
-                surrogate = torch.min(ratio * a, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a)
-                if lag_weight is not None:
-                    surrogate = mb["lag_weight"] * surrogate
-                policy_loss = -surrogate.mean()
-                if scale is None:
-                    value_loss = (self.model.value(mb["obs"]) - mb["targets"]).pow(2).mean()
-                else:
-                    value_loss = (self.model.critic(mb["obs"]).squeeze(-1)
-                                  - mb["targets"]).pow(2).mean()
-                entropy = dist.entropy().sum(-1).mean()
-                loss = cfg.value_coef * value_loss
+                terms = self._losses(mb, lagged)
+                loss = cfg.value_coef * terms["value"]
                 if not critic_only:
-                    loss = loss + policy_loss - cfg.entropy_coef * entropy
+                    loss = loss + terms["policy"] - cfg.entropy_coef * terms["entropy"]
                 self.optimizer.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
                 self.optimizer.step()
-                stats["loss/policy"] += policy_loss.item()
-                stats["loss/value"] += value_loss.item() * (1.0 if scale is None
-                                                            else to_return_units)
-                stats["loss/entropy"] += entropy.item()
-                stats["approx_kl"] += (mb["log_probs"] - logp).mean().item()
+                stats["loss/policy"] += terms["policy"].item()
+                stats["loss/value"] += terms["value"].item() * to_return_units
+                stats["loss/entropy"] += terms["entropy"].item()
+                stats["approx_kl"] += (mb["log_probs"] - terms["logp"]).mean().item()
                 count += 1
         with torch.no_grad():  # the next rollout sees the new statistics
             self.model.normalizer.update(t["obs"])
         out = {k: v / count for k, v in stats.items()}
-        if lag_weight is not None:
+        if lagged:
+            lag_weight = fields["lag_weight"]
             out["lag_weight_mean"] = float(lag_weight.mean())
             out["lag_weight_capped"] = float((lag_weight >= MAX_LAG_WEIGHT).float().mean())
         return out
+
+    def _fields(self, batch: dict[str, np.ndarray], t: dict[str, torch.Tensor]
+                ) -> tuple[dict[str, torch.Tensor], float]:
+        """The per-sample tensors an update shuffles into minibatches (normalised
+        observations, actions, starting log-probabilities, normalised advantages, value
+        targets, and the lag weights of an overlapped rollout), and the factor that brings
+        the value loss back to return units."""
+        to_return_units = 1.0
+        with torch.no_grad():
+            obs_n = self.model.normalizer(t["obs"])
+            scale = self.model.value_scale
+            targets = t["returns"]
+            if scale is not None:  # fit the critic to normalised returns
+                self.model.rescale_value(t["returns"])
+                targets = (t["returns"] - scale.mean) / scale.std
+                to_return_units = float(scale.var)  # the curve's value loss stays in them
+        adv = (t["advantages"] - t["advantages"].mean()) / (t["advantages"].std() + 1e-8)
+        fields = {"obs": obs_n, "actions": t["actions"], "log_probs": t["log_probs"],
+                  "adv": adv, "targets": targets}
+        if "behaviour_log_probs" in batch:
+            lag_weight = torch.exp(torch.as_tensor(batch["log_probs"], dtype=torch.float64)
+                                   - torch.as_tensor(batch["behaviour_log_probs"],
+                                                     dtype=torch.float64))
+            fields["lag_weight"] = lag_weight.clamp(max=MAX_LAG_WEIGHT).float()
+        return fields, to_return_units
+
+    def _losses(self, mb: dict[str, torch.Tensor], lagged: bool) -> dict[str, torch.Tensor]:
+        """One minibatch's clipped surrogate (weighted by the lag weights when the
+        rollout ran behind), value loss, entropy, and the actions' new log-probabilities."""
+        cfg = self.config
+        dist = self.model.distribution(mb["obs"], validate=False)
+        logp = dist.log_prob(mb["actions"]).sum(-1)
+        ratio = torch.exp(logp - mb["log_probs"])
+        a = mb["adv"]
+        surrogate = torch.min(ratio * a, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a)
+        if lagged:
+            surrogate = mb["lag_weight"] * surrogate
+        if self.model.value_scale is None:
+            value = self.model.value(mb["obs"])
+        else:
+            value = self.model.critic(mb["obs"]).squeeze(-1)
+        return {"policy": -surrogate.mean(), "value": (value - mb["targets"]).pow(2).mean(),
+                "entropy": dist.entropy().sum(-1).mean(), "logp": logp}
