@@ -3,9 +3,12 @@ the YAML honoured, spine mode checked across the graph."""
 
 import json
 import math
+import re
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -128,6 +131,96 @@ def test_policy_node_refuses_a_driver_with_another_spine_mode():
     assert out.returncode == 2, out.stderr
     assert ("spine mode mismatch: policy_node spine_mode 'active' but sim_node spine_mode "
             "'rigid'") in out.stderr
+
+
+class SlowDriver:
+    """A driver stand-in, in-process on its own context: answers its first spine_mode
+    request after `delay_s`, publishes states when asked, and times each command's
+    arrival."""
+
+    def __init__(self, delay_s: float):
+        import threading
+
+        import rclpy
+        from rcl_interfaces import srv
+        from rcl_interfaces.msg import ParameterValue
+        from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+        from rclpy.executors import MultiThreadedExecutor
+        from sensor_msgs.msg import Imu, JointState
+
+        from stoch2_sim.ros_node import qos_profile
+
+        self.delay_s, self.answered_at, self.commands = delay_s, None, []
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node("slow_driver", context=self.context,
+                                      start_parameter_services=False)
+
+        def get_parameters(request, response):
+            if self.answered_at is None:
+                time.sleep(self.delay_s)
+                self.answered_at = time.monotonic()
+            response.values = [ParameterValue(type=4, string_value="active")]  # a string
+            return response
+
+        self.node.create_service(srv.GetParameters, "/slow_driver/get_parameters",
+                                 get_parameters, callback_group=MutuallyExclusiveCallbackGroup())
+        for name in ("ListParameters", "DescribeParameters", "GetParameterTypes",
+                     "SetParameters", "SetParametersAtomically"):  # as a node offers them
+            service = "_".join(w.lower() for w in re.findall("[A-Z][a-z]+", name))
+            self.node.create_service(getattr(srv, name), f"/slow_driver/{service}",
+                                     lambda request, response: response)
+        self.node.create_subscription(JointState, I.JOINT_COMMANDS.name,
+                                      lambda msg: self.commands.append(time.monotonic()),
+                                      qos_profile(I.JOINT_COMMANDS.qos))
+        self.joints = self.node.create_publisher(JointState, I.JOINT_STATES.name,
+                                                 qos_profile(I.JOINT_STATES.qos))
+        self.imu = self.node.create_publisher(Imu, I.IMU.name, qos_profile(I.IMU.qos))
+        self.joint_msg, self.imu_msg = JointState(name=list(R.MOTOR_JOINTS)), Imu()
+        self.joint_msg.position = [0.0] * R.NUM_MOTORS
+        self.joint_msg.velocity = [0.0] * R.NUM_MOTORS
+        self.joint_msg.effort = [0.0] * R.NUM_MOTORS
+        self.imu_msg.orientation.w = 1.0
+        self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
+        self.executor.add_node(self.node)  # every entity exists before the spin starts
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def publish_state(self, k: int) -> None:
+        for msg in (self.joint_msg, self.imu_msg):
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(k * 10_000_000, 10**9)
+        self.joints.publish(self.joint_msg)
+        self.imu.publish(self.imu_msg)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.thread.join(timeout=10)
+        self.node.destroy_node()
+        self.context.try_shutdown()
+
+
+def test_the_policy_node_answers_no_state_before_its_driver_check_ends(tmp_path):
+    driver = SlowDriver(delay_s=1.5)  # longer than the policy's resend period
+    log = tmp_path / "policy.log"
+    with open(log, "w") as out:
+        proc = subprocess.Popen(_node("stoch2_policy.policy_node", "driver_node:=slow_driver",
+                                      "driver_wait_s:=30.0"), env=child_env(), stdout=out,
+                                stderr=subprocess.STDOUT)
+    try:
+        k, deadline = 0, time.time() + 60
+        while len(driver.commands) < 20 and time.time() < deadline and proc.poll() is None:
+            driver.publish_state(k)  # states all along, from before the check starts
+            k += 1
+            time.sleep(0.01)
+        assert len(driver.commands) >= 20, log.read_text()
+        # (before: 20 commands within the 1.5 s the driver took to answer, none after it)
+        assert driver.answered_at is not None, "commands came before the driver answered"
+        assert min(driver.commands) > driver.answered_at, log.read_text()
+        assert "spine_mode 'active' matches slow_driver's" in log.read_text()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+        driver.close()
 
 
 def _edited_template(tmp_path, **sim_values) -> Path:

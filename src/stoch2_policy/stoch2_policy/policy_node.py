@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from array import array
 from pathlib import Path
 
 import numpy as np
 from rcl_interfaces.msg import ParameterType, SetParametersResult
+from rcl_interfaces.srv import GetParameters
 from rclpy.node import Node
-from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import Imu, JointState
 
 from stoch2_policy.controllers import (
@@ -231,28 +232,43 @@ def check_policy_spine(spine_mode: str, controller) -> None:
                          f"policy file {controller.name} spine {trained!r}")
 
 
+DRIVER_RESEND_S = 1.0
+"""[s] wall wait for the driver's answer before the request is sent again: a service
+can be ready on its request side before its answer can reach us (the answer is then lost)."""
+
+
 def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
     """The driver node's spine_mode parameter, or None if it cannot be read in time.
 
-    Both waits poll with wait_until, so a Ctrl-C meanwhile is taken between rclpy calls
-    (KeyboardInterrupt from wait_until) and never thrown into rclpy's own code."""
-    client = AsyncParameterClient(node, driver)
-    if not wait_until(client.services_are_ready, wait_s):
-        return None
-    future = client.get_parameters(["spine_mode"])
+    The parameter client sits on a node of its own, spun alone: spinning `node` here would
+    run its subscriptions, and the policy would answer the driver's states before the check
+    (and the wait for its command readers) had ended. The request is sent again every
+    DRIVER_RESEND_S until one answer is in. Both waits poll with wait_until, so a Ctrl-C
+    meanwhile is taken between rclpy calls (KeyboardInterrupt from wait_until) and never
+    thrown into rclpy's own code."""
+    checker = Node(f"{node.get_name()}_driver_check", namespace=node.get_namespace(),
+                   context=node.context, start_parameter_services=False)
     executor = make_executor()
-    executor.add_node(node)
-
-    def answered() -> bool:
-        executor.spin_once(timeout_sec=0.01)
-        return future.done()
-
+    executor.add_node(checker)
     try:
+        client = checker.create_client(GetParameters, f"{driver}/get_parameters")
+        if not wait_until(client.service_is_ready, wait_s):
+            return None
+        futures, sent = [], [-DRIVER_RESEND_S]
+
+        def answered() -> bool:
+            if time.monotonic() - sent[0] >= DRIVER_RESEND_S:
+                futures.append(client.call_async(GetParameters.Request(names=["spine_mode"])))
+                sent[0] = time.monotonic()
+            executor.spin_once(timeout_sec=0.01)
+            return any(f.done() for f in futures)
+
         wait_until(answered, wait_s, poll_s=0.0)
+        result = next((f.result() for f in futures if f.done()), None)
     finally:
-        executor.remove_node(node)
+        executor.remove_node(checker)
         executor.shutdown()
-    result = future.result() if future.done() else None
+        checker.destroy_node()
     if result is None or not result.values:
         return None
     value = result.values[0]
