@@ -120,6 +120,34 @@ def test_study_runs_several_seeds_per_model_in_parallel_graphs_and_rebuilds(tmp_
         rebuild(config, tmp_path / "empty")
 
 
+def test_a_study_run_again_takes_its_finished_trials_and_a_failed_trial_stops_no_other(
+        tmp_path):
+    import shutil
+
+    from stoch2_analysis.study import DONE_FILE, StudyConfig, TrialsFailedError, run_study
+    from stoch2_policy.controllers import policy_path
+
+    policy = tmp_path / "p.pt"  # first a rigid policy on the active spine: its node refuses
+    shutil.copy(policy_path("rigid_rhythm"), policy)
+    config = StudyConfig(speeds=(1.0,), trials=1, seconds=1.0, models=("active",),
+                         policies={"active": ("scripted", str(policy))}, tiles=False,
+                         workers=2)
+    out = tmp_path / "study"
+    with pytest.raises(TrialsFailedError, match=r"1 of 2 trials failed(.|\n)*v1/p/trial0"):
+        run_study(config, out)
+    good, bad = (out / "active" / "v1" / name / "trial0" for name in ("scripted", "p"))
+    assert (good / DONE_FILE).is_file() and not (bad / DONE_FILE).exists()
+    stamp = (good / "bag" / "metadata.yaml").stat().st_mtime_ns
+    shutil.copy(policy_path("spine_rhythm"), policy)  # mended: only that trial runs again
+    trials = run_study(config, out)["active"][1.0]["trials"]
+    assert (good / "bag" / "metadata.yaml").stat().st_mtime_ns == stamp
+    assert trials[0] == json.loads((good / DONE_FILE).read_text())["metrics"]
+    assert [t["policy"] for t in trials] == ["scripted", "p"] and (bad / DONE_FILE).is_file()
+    longer = StudyConfig(**{**config.__dict__, "seconds": 1.5})  # another length: run anew
+    run_study(longer, out)
+    assert (good / "bag" / "metadata.yaml").stat().st_mtime_ns != stamp
+
+
 def test_a_study_file_names_what_is_wrong(tmp_path):
     from stoch2_analysis.study import load_study_file
 

@@ -15,11 +15,17 @@ seed), a per-speed policy stoch2_policy/policies/<spine|rigid>_v<speed>.pt (the 
 way), the model's speed-conditioned policy <spine|rigid>_cmd.pt commanded to that speed
 (ours: one policy per model), else the model's fixed-speed policy; the table says which
 ran. `workers` graphs run at once, each on its own ROS domain (DDS on loopback).
+
+A study run again under the same folder takes the trials an earlier run finished (each
+trial's trial.json, kept only for the same policy file and length) and runs the rest; a
+failed trial does not stop the others, and the study then ends with exit code 1 naming
+it, so the same command runs only what failed. Delete the folder to run everything anew.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import sys
 from dataclasses import dataclass, field
@@ -180,11 +186,44 @@ def _eval_config(model: str, speed: float, controller: str, trial: int,
                       seed=trial, spine_torque_limit_nm=limit)
 
 
+DONE_FILE = "trial.json"
+"""A finished trial's metrics, in its folder beside the bag: a study run again takes them
+instead of running the trial (the same policy file, the same length)."""
+
+
+def _policy_digest(controller: str) -> str:
+    """sha256 of the policy (or schedule) file a controller name stands for; the name
+    itself for 'scripted' and anything that is not a file."""
+    path = policy_path(controller)
+    return hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else controller
+
+
 def _graph_job(job: tuple, seconds: float, template: str) -> tuple[dict, Trace]:
     model, speed, controller, label, trial, folder = job
+    (folder / DONE_FILE).unlink(missing_ok=True)
     result, trace = run_graph(_eval_config(model, speed, controller, trial, seconds), folder,
                               Path(template))
-    return {**result["per_trial"][0], "policy": label, "controller": controller}, trace
+    metrics = {**result["per_trial"][0], "policy": label, "controller": controller}
+    (folder / DONE_FILE).write_text(json.dumps({
+        "metrics": metrics, "seconds": seconds, "policy_sha256": _policy_digest(controller)},
+        default=str) + "\n")
+    return metrics, trace
+
+
+def _finished(job: tuple, seconds: float) -> dict | None:
+    """The metrics of a trial an earlier run of the study finished, else None."""
+    _, _, controller, _, _, folder = job
+    try:
+        done = json.loads((folder / DONE_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+    same = (done.get("seconds") == seconds and (folder / "bag").is_dir()
+            and done.get("policy_sha256") == _policy_digest(controller))
+    return done["metrics"] if same else None
+
+
+class TrialsFailedError(RuntimeError):
+    """Some trials of a study failed; the others are kept, and a rerun runs only these."""
 
 
 def run_study(config: StudyConfig, out: Path) -> dict:
@@ -194,13 +233,29 @@ def run_study(config: StudyConfig, out: Path) -> dict:
     jobs = _jobs(config, out)
     results: dict = {}
     traces: dict = {}
+    failed: list[str] = []
+    earlier = {job[-1]: m for job in jobs if (m := _finished(job, config.seconds)) is not None}
     bar = tqdm(total=len(jobs), unit="trial", desc="study", dynamic_ncols=True)
+    if earlier:
+        bar.write(f"study: {len(earlier)} of {len(jobs)} trials finished in an earlier run "
+                  f"under {out}: taken from there")
     with graph_pool(config.workers) as pool:
-        futures = [pool.submit(_graph_job, job, config.seconds, config.template)
+        futures = [None if job[-1] in earlier else
+                   pool.submit(_graph_job, job, config.seconds, config.template)
                    for job in jobs]
         for job, future in zip(jobs, futures, strict=True):
-            model, speed, controller, label, trial, _ = job
-            metrics, trace = future.result()
+            model, speed, controller, label, trial, folder = job
+            if future is None:
+                metrics = earlier[folder]
+                trace = traces.get((model, speed)) or read_trace(folder / "bag")
+            else:
+                try:
+                    metrics, trace = future.result()
+                except RuntimeError as exc:  # a node failed: the others go on
+                    failed.append(f"{folder}: {exc}")
+                    bar.write(f"study: {folder}: failed: {exc}")
+                    bar.update()
+                    continue
             entry = results.setdefault(model, {}).setdefault(speed, {"trials": []})
             entry["trials"].append(metrics)
             entry.setdefault("policies", [])
@@ -213,6 +268,9 @@ def run_study(config: StudyConfig, out: Path) -> dict:
                       f"{metrics['mean_speed_mps']:.3f} m/s" + (" (fell)" if metrics["fell"]
                                                                else ""))
     bar.close()
+    if failed:
+        raise TrialsFailedError(f"{len(failed)} of {len(jobs)} trials failed (the rest are kept; "
+                           f"the same command runs only these again):\n" + "\n".join(failed))
     if config.tiles:
         mid = config.speeds[len(config.speeds) // 2]
         for model in config.models:
@@ -444,7 +502,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
     else:
-        run_study(config, out)
+        try:
+            run_study(config, out)
+        except TrialsFailedError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
     print(f"wrote {out / 'table.md'}")
     return 0
 
