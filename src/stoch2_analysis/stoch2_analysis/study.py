@@ -193,7 +193,8 @@ instead of running the trial (the same policy file, the same length)."""
 
 def _policy_digest(controller: str) -> str:
     """sha256 of the policy (or schedule) file a controller name stands for; the name
-    itself for 'scripted' and anything that is not a file."""
+    itself for 'scripted' and anything that is not a file. (A schedule's own file only: an
+    entry retrained under the same name is not seen; delete the study's folder then.)"""
     path = policy_path(controller)
     return hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else controller
 
@@ -247,7 +248,7 @@ def run_study(config: StudyConfig, out: Path) -> dict:
             model, speed, controller, label, trial, folder = job
             if future is None:
                 metrics = earlier[folder]
-                trace = traces.get((model, speed)) or read_trace(folder / "bag")
+                trace = None if (model, speed) in traces else read_trace(folder / "bag")
             else:
                 try:
                     metrics, trace = future.result()
@@ -269,8 +270,9 @@ def run_study(config: StudyConfig, out: Path) -> dict:
                                                                else ""))
     bar.close()
     if failed:
-        raise TrialsFailedError(f"{len(failed)} of {len(jobs)} trials failed (the rest are kept; "
-                           f"the same command runs only these again):\n" + "\n".join(failed))
+        raise TrialsFailedError(f"{len(failed)} of {len(jobs)} trials failed (the rest are "
+                                f"kept; the same command runs only these again):\n"
+                                + "\n".join(failed))
     if config.tiles:
         mid = config.speeds[len(config.speeds) // 2]
         for model in config.models:

@@ -254,7 +254,7 @@ def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
         client = checker.create_client(GetParameters, f"{driver}/get_parameters")
         if not wait_until(client.service_is_ready, wait_s):
             return None
-        futures, sent = [], [-DRIVER_RESEND_S]
+        futures, sent = [], [float("-inf")]  # the first poll sends at once
 
         def answered() -> bool:
             if time.monotonic() - sent[0] >= DRIVER_RESEND_S:
