@@ -3,7 +3,6 @@ the YAML honoured, spine mode checked across the graph."""
 
 import json
 import math
-import re
 import shutil
 import signal
 import subprocess
@@ -143,7 +142,7 @@ class SlowDriver:
 
         import rclpy
         from rcl_interfaces import srv
-        from rcl_interfaces.msg import ParameterValue
+        from rcl_interfaces.msg import ParameterType, ParameterValue
         from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
         from rclpy.executors import MultiThreadedExecutor
         from sensor_msgs.msg import Imu, JointState
@@ -160,15 +159,19 @@ class SlowDriver:
             if self.answered_at is None:
                 time.sleep(self.delay_s)
                 self.answered_at = time.monotonic()
-            response.values = [ParameterValue(type=4, string_value="active")]  # a string
+            response.values = [ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                              string_value="active")]
             return response
 
         self.node.create_service(srv.GetParameters, "/slow_driver/get_parameters",
                                  get_parameters, callback_group=MutuallyExclusiveCallbackGroup())
-        for name in ("ListParameters", "DescribeParameters", "GetParameterTypes",
-                     "SetParameters", "SetParametersAtomically"):  # as a node offers them
-            service = "_".join(w.lower() for w in re.findall("[A-Z][a-z]+", name))
-            self.node.create_service(getattr(srv, name), f"/slow_driver/{service}",
+        others = {"list_parameters": srv.ListParameters,  # the rest a node offers
+                  "describe_parameters": srv.DescribeParameters,
+                  "get_parameter_types": srv.GetParameterTypes,
+                  "set_parameters": srv.SetParameters,
+                  "set_parameters_atomically": srv.SetParametersAtomically}
+        for service, kind in others.items():
+            self.node.create_service(kind, f"/slow_driver/{service}",
                                      lambda request, response: response)
         self.node.create_subscription(JointState, I.JOINT_COMMANDS.name,
                                       lambda msg: self.commands.append(time.monotonic()),
