@@ -9,7 +9,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import multiprocessing
 import os
+import signal
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -67,6 +69,33 @@ def control_rate(config: SimConfig, targets: list[np.ndarray]) -> float:
     return rate
 
 
+def _side_by_side_worker(config: SimConfig, targets: list[np.ndarray], barrier, rates) -> None:
+    sim = Simulator(config)
+    barrier.wait()  # every simulator is built: they step together
+    t0 = time.perf_counter()
+    for target in targets:
+        sim.step(target)
+    rates.put(len(targets) / (time.perf_counter() - t0))
+    sim.close()
+
+
+def side_by_side_control_rate(config: SimConfig, targets: list[np.ndarray],
+                              count: int) -> float:
+    """Control steps per second of `count` bare simulators stepping through `targets` side by
+    side, one process each, started together: the sum of their rates (what `count` rollout
+    workers could reach if their env, actor and update cost nothing)."""
+    ctx = multiprocessing.get_context("fork")
+    barrier, rates = ctx.Barrier(count), ctx.Queue()
+    procs = [ctx.Process(target=_side_by_side_worker, args=(config, targets, barrier, rates))
+             for _ in range(count)]
+    for proc in procs:
+        proc.start()
+    total = sum(rates.get(timeout=600) for _ in procs)
+    for proc in procs:
+        proc.join()
+    return total
+
+
 def bench_sim(seconds: float = 10.0) -> dict:
     """Raw physics rate, control-step rate, realtime factor and closure error."""
     config = SimConfig()
@@ -113,7 +142,20 @@ def train_rate(workers: int, updates: int = 6, eval_every: int = 0,
     busy = sum(r["rollout_s"] + r["update_s"] for r in rows)
     return {"env_steps_per_s": updates * config.ppo.steps_per_env * workers / wall,
             "update_fraction": sum(r["update_s"] for r in rows) / busy,
+            "update_s_per_iteration": float(np.mean([r["update_s"] for r in rows])),
+            "steps_per_env": config.ppo.steps_per_env,
             "inference_us_per_step": float(np.mean([r["inference_us_per_step"] for r in rows]))}
+
+
+def fraction_ceiling(run: dict, sim_rate: float, side_by_side_rate: float,
+                     workers: int) -> float:
+    """The fraction of `workers` x the simulator a run's trainer would reach if its env's own
+    Python (prior, IK, observation, reward) cost nothing: each iteration still takes
+    steps_per_env steps of the simulators side by side (at side_by_side_rate, their summed
+    rate) plus the actor's inference, and then the update."""
+    step_s = workers / side_by_side_rate + run["inference_us_per_step"] * 1e-6
+    iteration_s = run["steps_per_env"] * step_s + run["update_s_per_iteration"]
+    return run["steps_per_env"] * workers / iteration_s / (workers * sim_rate)
 
 
 def bench_train(updates: int = 10, rounds: int = 3) -> dict:
@@ -124,7 +166,13 @@ def bench_train(updates: int = 10, rounds: int = 3) -> dict:
     This machine's speed drifts by 10 % within a minute, so the simulator's rate is measured
     again right before each round of the four training figures, and each fraction of the
     simulator is the median over `rounds` of the round's own ratio (train.sim_control_steps_
-    per_s: the median of those simulator rates). Rates are medians over the rounds."""
+    per_s: the median of those simulator rates). Rates are medians over the rounds.
+
+    Each round also runs one bare simulator per core side by side (train.side_by_side_over_
+    sim: their summed rate against cores x one alone), and from it and the round's runs the
+    ceilings: the fraction each trainer would reach if its env's own Python cost nothing,
+    with its actor and update as measured (train.single_fraction_ceiling, train.fraction_
+    ceiling; `fraction_ceiling`)."""
     from stoch2_policy.train_config import TrainConfig
 
     cores = os.cpu_count() or 1
@@ -134,9 +182,10 @@ def bench_train(updates: int = 10, rounds: int = 3) -> dict:
     cases = {"single": (1, None), "parallel": (cores, None),
              "other_single": (1, not default), "other_parallel": (cores, not default)}
     runs: dict[str, list[dict]] = {k: [] for k in cases}
-    sims = []
+    sims, side = [], []
     for _ in range(rounds):
         sims.append(control_rate(config, targets))
+        side.append(side_by_side_control_rate(config, targets, cores))
         for name, (workers, overlap) in cases.items():
             runs[name].append(train_rate(workers, updates, overlap=overlap))
 
@@ -147,6 +196,12 @@ def bench_train(updates: int = 10, rounds: int = 3) -> dict:
         workers = cases[name][0]
         return round(float(np.median([r["env_steps_per_s"] / (workers * sim)
                                       for r, sim in zip(runs[name], sims, strict=True)])), 3)
+
+    def ceiling(name: str) -> float:
+        workers = cases[name][0]
+        return round(float(np.median([
+            fraction_ceiling(r, sim, sim if workers == 1 else pair, workers)
+            for r, sim, pair in zip(runs[name], sims, side, strict=True)])), 3)
 
     single, parallel = median("single", "env_steps_per_s"), median("parallel", "env_steps_per_s")
     return {
@@ -159,6 +214,11 @@ def bench_train(updates: int = 10, rounds: int = 3) -> dict:
         "train.single_fraction_of_sim": fraction("single"),
         "train.fraction_of_sim": fraction("parallel"),
         "train.scaling_efficiency": round(parallel / (cores * single), 3),
+        "train.sim_side_by_side_control_steps_per_s": round(float(np.median(side)), 1),
+        "train.side_by_side_over_sim": round(float(np.median(
+            [pair / (cores * sim) for pair, sim in zip(side, sims, strict=True)])), 3),
+        "train.single_fraction_ceiling": ceiling("single"),
+        "train.fraction_ceiling": ceiling("parallel"),
         "train.update_fraction": round(median("parallel", "update_fraction"), 4),
         "train.single_update_fraction": round(median("single", "update_fraction"), 4),
         "train.inference_us_per_step": round(median("parallel", "inference_us_per_step"), 2),
@@ -174,18 +234,26 @@ def bench_sb3(updates: int = 20, rounds: int = 2) -> dict:
     """This trainer against Stable-Baselines3 PPO on Stoch2Bound-v0, side by side: the same
     env settings, worker processes, rollout length, batch, epochs, networks and steps.
     Neither runs periodic checks. The two alternate for `rounds` rounds (this machine's
-    speed drifts) and the speed-up is the median of each round's ratio. Needs
-    stable-baselines3 (`make bench-sb3` installs it)."""
+    speed drifts) and the speed-up is the median of each round's ratio. Each round also
+    steps one bare simulator per worker side by side: sb3.ceiling_speedup is their summed
+    rate against SB3's, the speed-up of a trainer whose env, actor and update cost nothing.
+    Needs stable-baselines3 (`make bench-sb3` installs it)."""
     workers = os.cpu_count() or 1
-    ours, sb3 = [], []
+    config = SimConfig()
+    targets = _bound_targets(10.0, config)
+    ours, sb3, bare = [], [], []
     for _ in range(rounds):
         ours.append(train_rate(workers, updates)["env_steps_per_s"])
         sb3.append(_sb3_rate(workers, updates))
+        bare.append(side_by_side_control_rate(config, targets, workers))
     return {"sb3.workers": workers, "sb3.env_steps": updates * 512 * workers,
             "sb3.rounds": rounds,
             "sb3.ours_env_steps_per_s": round(float(np.median(ours)), 1),
             "sb3.sb3_env_steps_per_s": round(float(np.median(sb3)), 1),
-            "sb3.speedup": round(float(np.median(np.array(ours) / np.array(sb3))), 2)}
+            "sb3.speedup": round(float(np.median(np.array(ours) / np.array(sb3))), 2),
+            # a trainer whose env, actor and update cost nothing: bare simulators side by side
+            "sb3.sim_side_by_side_control_steps_per_s": round(float(np.median(bare)), 1),
+            "sb3.ceiling_speedup": round(float(np.median(np.array(bare) / np.array(sb3))), 2)}
 
 
 def _sb3_rate(workers: int, updates: int) -> float:
@@ -237,6 +305,42 @@ def _pingpong(count: int = 3000) -> float:
         except subprocess.TimeoutExpired:  # never leave the echo spinning on a core
             echo.kill()
             echo.wait(timeout=10)
+    return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
+
+
+def _contract_pingpong(folder: Path, count: int = 3000) -> float:
+    """Round trips per second of the graph ping-pong (stoch2_analysis.pingpong_node
+    graph_ping): the contract's four state messages out and one command back each round,
+    with the recorder recording all five topics, and nothing else (no physics, no policy)."""
+    import subprocess
+    import sys
+
+    from stoch2_analysis.bringup import child_env
+    from stoch2_analysis.pingpong_node import graph_topic
+    from stoch2_sim import interfaces as I
+
+    env = child_env()
+    topics = ",".join(f"{graph_topic(t)}={t.msg_type}" for t in I.TOPICS)
+    side = [subprocess.Popen([sys.executable, "-m", "stoch2_analysis.recorder_node",
+                              "--ros-args", "-p", f"out:={folder / 'contract_bag'}",
+                              "-p", f"topics:=[{topics}]"],
+                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+            subprocess.Popen([sys.executable, "-m", "stoch2_analysis.pingpong_node",
+                              "graph_echo"],
+                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        out = subprocess.run([sys.executable, "-m", "stoch2_analysis.pingpong_node",
+                              "graph_ping", str(count), "1"], env=env, capture_output=True,
+                             text=True, check=True, timeout=120)
+    finally:
+        for proc in side:
+            proc.send_signal(signal.SIGINT)
+        for proc in side:
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:  # never leave one spinning on a core
+                proc.kill()
+                proc.wait(timeout=10)
     return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
 
 
@@ -315,7 +419,8 @@ def _in_run_bound(pingpong: float, sim: dict) -> dict:
 
 def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
                 other_rates_s: float = 20.0) -> dict:
-    """Round trip, lockstep and realtime loops of the node graph, and the recorder.
+    """Round trip (bare, and with the contract's messages and a recorder), lockstep and
+    realtime loops of the node graph, and the recorder.
 
     Realtime runs `realtime_s` at 100 Hz and `other_rates_s` at each other rate."""
     import tempfile
@@ -325,6 +430,7 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
 
     folder = Path(tempfile.mkdtemp(prefix="stoch2-bench-"))
     pingpong = _pingpong()
+    contract = _contract_pingpong(folder)
     lockstep = _graph_run("lockstep", lockstep_s, folder / "lockstep")
     cpus = pinned_cpus()
     pinned = (_graph_run("lockstep", lockstep_s, folder / "lockstep_pinned", cpus=cpus)
@@ -341,6 +447,7 @@ def bench_graph(lockstep_s: float = 20.0, realtime_s: float = 60.0,
     analysis_s = time.perf_counter() - t0
     return {
         "graph.pingpong_per_s": round(pingpong, 1),
+        "graph.contract_pingpong_per_s": round(contract, 1),
         "graph.lockstep_steps_per_s": round(lockstep["sim"]["steps_per_s"], 1),
         **_in_run_bound(pingpong, lockstep["sim"]),
         **({"graph.lockstep_pinned_steps_per_s": round(pinned["sim"]["steps_per_s"], 1),
@@ -365,6 +472,12 @@ def derived(results: dict) -> dict:
                        + 1.0 / results["sim.control_steps_per_s"])
         out["graph.lockstep_bound_steps_per_s"] = round(bound, 1)
         out["graph.lockstep_over_bound"] = round(results["graph.lockstep_steps_per_s"] / bound, 3)
+        if "graph.contract_pingpong_per_s" in results:  # the contract's messages, recorded
+            contract = 1.0 / (1.0 / results["graph.contract_pingpong_per_s"]
+                              + 1.0 / results["sim.control_steps_per_s"])
+            out["graph.lockstep_contract_bound_steps_per_s"] = round(contract, 1)
+            out["graph.lockstep_over_contract_bound"] = round(
+                results["graph.lockstep_steps_per_s"] / contract, 3)
         if "graph.lockstep_pinned_steps_per_s" in results:
             out["graph.lockstep_pinned_over_bound"] = round(
                 results["graph.lockstep_pinned_steps_per_s"] / bound, 3)
