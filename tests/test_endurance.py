@@ -2,7 +2,9 @@
 
 import json
 
-from stoch2_analysis.endurance import main, table
+import pytest
+
+from stoch2_analysis.endurance import fall_rate, fall_rate_table, main, table
 
 
 def test_endurance_runs_and_tabulates(tmp_path, capsys):
@@ -131,3 +133,15 @@ def test_a_bad_lateral_override_is_a_clear_error_before_any_run(tmp_path, capsys
                  "--profile", "0:1.0", *base]) == 2
     assert "not with --profile" in capsys.readouterr().err
     assert not (tmp_path / "endurance.json").exists()  # nothing half-written
+
+
+def test_falls_per_hour_count_the_time_each_run_ran():
+    runs = [{"controller": "a", "fell": True, "seconds_run": 600.0},
+            {"controller": "a", "fell": False, "seconds_run": 3000.0},  # 1 h in all, 1 fall
+            {"controller": "b", "fell": False, "seconds_run": 1800.0}]
+    a = fall_rate(runs[:2])
+    assert (a["falls"], a["hours"], a["per_hour"]) == (1, 1.0, 1.0)
+    assert a["per_hour_95"] == pytest.approx((0.0253, 5.5716), abs=1e-4)
+    rows = fall_rate_table(runs)
+    assert rows[2] == "| a | 2 | 1.00 | 1 | 1.00 [0.03, 5.57] | 60 |"
+    assert rows[3] == "| b | 1 | 0.50 | 0 | 0.00 [0.00, 7.38] | none in 30 |"

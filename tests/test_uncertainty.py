@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from stoch2_analysis import uncertainty as U
 from stoch2_analysis.uncertainty import CLAIMS, claims_of, intervals, resample, verdict
 
 COT = CLAIMS[0]  # rigid / spine CoT: the study says 2, no difference is 1
@@ -108,3 +109,16 @@ def test_a_policy_drawn_twice_counts_twice():
         names = [t["policy"] for t in sample]
         assert len(names) == 2 and len(set(names)) == 2  # "a#0", "a#1" when a is drawn twice
         assert all(t["policy"].split("#")[0] in ("a", "b") for t in sample)
+
+
+@pytest.mark.parametrize("count, lower, upper", [
+    (0, 0.0, 3.6889), (1, 0.0253, 5.5716), (2, 0.2422, 7.2247), (10, 4.7954, 18.3904)])
+def test_poisson_interval_matches_the_tables(count, lower, upper):
+    lo, hi = U.poisson_interval(count)
+    assert lo == pytest.approx(lower, abs=1e-4)
+    assert hi == pytest.approx(upper, abs=1e-4)
+
+
+def test_poisson_interval_refuses_a_negative_count():
+    with pytest.raises(ValueError, match="count"):
+        U.poisson_interval(-1)

@@ -4,7 +4,8 @@ start-noise seeds, in-process: falls, time to the fall, speed and heading drift.
     python -m stoch2_analysis.endurance --controllers spine rigid spine_cmd rigid_cmd \
         --speeds 0.5 1.0 1.5 2.0 --seconds 60 --trials 5 --out docs/study/endurance
 
-Writes OUT/endurance.json and OUT/endurance.md (one row per controller and speed). A
+Writes OUT/endurance.json and OUT/endurance.md (one row per controller and speed, then
+each controller's falls per hour of running over all its runs, with a 95 % interval). A
 fixed-speed policy runs its own speed whatever the target; the row says which it ran.
 With `--graph` every trial runs through the node graph instead (lockstep, bags kept under
 OUT/graph/), several graphs at once on their own ROS domains; a trial's figures stop at
@@ -45,6 +46,7 @@ import numpy as np
 from stoch2_analysis.evaluate import EvalConfig, run_trial
 from stoch2_analysis.summary import summarize
 from stoch2_analysis.trace import Trace
+from stoch2_analysis.uncertainty import poisson_interval
 from stoch2_policy.controllers import (
     RELEASED_POLICIES,
     RELEASED_SCHEDULES,
@@ -252,6 +254,32 @@ def table(results: list[dict], seconds: float) -> list[str]:
     return rows
 
 
+def fall_rate(group: list[dict]) -> dict:
+    """Falls per hour of running over runs of any length: falls over the time the runs ran
+    (each up to its fall or its end), with the exact 95 % Poisson interval. The rate of a
+    constant hazard; a gait that falls mostly in its first seconds is better read from the
+    time to the fall."""
+    falls = sum(1 for r in group if r["fell"])
+    hours = sum(r["seconds_run"] for r in group) / 3600.0
+    lower, upper = poisson_interval(falls)
+    return {"runs": len(group), "falls": falls, "hours": hours,
+            "per_hour": falls / hours, "per_hour_95": (lower / hours, upper / hours)}
+
+
+def fall_rate_table(results: list[dict]) -> list[str]:
+    """Markdown: falls per hour of running per controller, over all its speeds."""
+    rows = ["| controller | runs | running time [h] | falls | falls per hour [95 %] |"
+            " mean time between falls [min] |", "|---|---|---|---|---|---|"]
+    for controller in sorted({r["controller"] for r in results}):
+        f = fall_rate([r for r in results if r["controller"] == controller])
+        lo, hi = f["per_hour_95"]
+        between = (f"{60.0 / f['per_hour']:.0f}" if f["falls"]
+                   else f"none in {60.0 * f['hours']:.0f}")
+        rows.append(f"| {controller} | {f['runs']} | {f['hours']:.2f} | {f['falls']} | "
+                    f"{f['per_hour']:.2f} [{lo:.2f}, {hi:.2f}] | {between} |")
+    return rows
+
+
 def _stand(row: dict) -> str:
     """', standing S s first, B s crossfade' for a row of runs that start standing, else ''."""
     if not row.get("stand_s"):
@@ -313,7 +341,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "endurance.json").write_text(json.dumps(results, indent=2) + "\n")
-    rows = table(results, a.seconds)
+    rows = table(results, a.seconds) + [""] + fall_rate_table(results)
     (a.out / "endurance.md").write_text("\n".join(rows) + "\n")
     print("\n".join(rows))
     return 0

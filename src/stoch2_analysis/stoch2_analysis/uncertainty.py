@@ -13,6 +13,7 @@ other side, "not resolved" when it spans no difference.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -179,3 +180,32 @@ def intervals(results: dict, replicates: int = 2000, seed: int = 0,
     """The study's CLAIMS with their intervals and verdicts (see bootstrap_claims)."""
     return bootstrap_claims(results, lambda sample: claims_of(sample, limit_nm), CLAIMS,
                             replicates, seed)
+
+
+def _poisson_cdf(k: int, mean: float) -> float:
+    """P(X <= k) for X ~ Poisson(mean)."""
+    term = total = math.exp(-mean)
+    for i in range(1, k + 1):
+        term *= mean / i
+        total += term
+    return min(total, 1.0)
+
+
+def poisson_interval(count: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Exact (Garwood) interval of a Poisson mean from `count` events: the means under
+    which seeing `count` or more, and `count` or fewer, each has probability
+    (1 - confidence) / 2. Multiply by events' exposure to get a rate's interval."""
+    if count < 0:
+        raise ValueError(f"count must be >= 0, got {count}")
+    tail = (1.0 - confidence) / 2.0
+
+    def solve(below) -> float:  # bisection on a function that is True below the root
+        lo, hi = 0.0, 10.0 * count + 20.0
+        for _ in range(200):
+            mid = (lo + hi) / 2.0
+            lo, hi = (mid, hi) if below(mid) else (lo, mid)
+        return (lo + hi) / 2.0
+
+    lower = 0.0 if count == 0 else solve(lambda m: 1.0 - _poisson_cdf(count - 1, m) < tail)
+    upper = solve(lambda m: _poisson_cdf(count, m) > tail)
+    return lower, upper
