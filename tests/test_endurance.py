@@ -12,6 +12,7 @@ def test_endurance_runs_and_tabulates(tmp_path, capsys):
                  "--trials", "2", "--workers", "1", "--out", str(tmp_path)]) == 0
     printed = capsys.readouterr().out
     assert "| scripted | 1 | 0/2 |" in printed and (tmp_path / "endurance.json").is_file()
+    assert (tmp_path / "survival.png").is_file()
     assert main(["--controllers", "scripted", "--speeds", "1.0", "--seconds", "0.2",
                  "--trials", "2", "--first-seed", "200", "--workers", "1",
                  "--out", str(tmp_path / "held_out")]) == 0
@@ -145,3 +146,14 @@ def test_falls_per_hour_count_the_time_each_run_ran():
     rows = fall_rate_table(runs)
     assert rows[2] == "| a | 2 | 1.00 | 1 | 1.00 [0.03, 5.57] | 60 |"
     assert rows[3] == "| b | 1 | 0.50 | 0 | 0.00 [0.00, 7.38] | none in 30 |"
+
+
+def test_survival_steps_down_at_each_fall_and_keeps_runs_that_ended_standing():
+    from stoch2_analysis.endurance import survival
+
+    runs = [{"fell": True, "seconds_run": 10.0}, {"fell": False, "seconds_run": 60.0},
+            {"fell": True, "seconds_run": 100.0}, {"fell": False, "seconds_run": 300.0}]
+    t, share = survival(runs)
+    # 4 at risk at 10 s (3/4 left); the 60 s run leaves standing; 2 at risk at 100 s
+    assert list(t) == [0.0, 10.0, 100.0, 300.0]
+    assert list(share) == pytest.approx([1.0, 0.75, 0.375, 0.375])

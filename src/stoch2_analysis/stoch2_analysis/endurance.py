@@ -5,7 +5,8 @@ start-noise seeds, in-process: falls, time to the fall, speed and heading drift.
         --speeds 0.5 1.0 1.5 2.0 --seconds 60 --trials 5 --out docs/study/endurance
 
 Writes OUT/endurance.json and OUT/endurance.md (one row per controller and speed, then
-each controller's falls per hour of running over all its runs, with a 95 % interval). A
+each controller's falls per hour of running over all its runs, with a 95 % interval) and
+OUT/survival.png (per speed, the share of runs still bounding over time). A
 fixed-speed policy runs its own speed whatever the target; the row says which it ran.
 With `--graph` every trial runs through the node graph instead (lockstep, bags kept under
 OUT/graph/), several graphs at once on their own ROS domains; a trial's figures stop at
@@ -280,6 +281,50 @@ def fall_rate_table(results: list[dict]) -> list[str]:
     return rows
 
 
+def survival(group: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+    """Kaplan-Meier estimate of the share of runs still bounding over time: (times [s],
+    share just after each), from 1 at 0 s down by each fall; a run that ended without a fall
+    leaves the count at its end (runs of different lengths pool correctly)."""
+    events = sorted((r["seconds_run"], bool(r["fell"])) for r in group)
+    times, shares, share, at_risk = [0.0], [1.0], 1.0, len(events)
+    for t, fell in events:
+        if fell:
+            share *= 1.0 - 1.0 / at_risk
+            times.append(t)
+            shares.append(share)
+        at_risk -= 1
+    times.append(max(t for t, _ in events))
+    shares.append(share)
+    return np.array(times), np.array(shares)
+
+
+def survival_plot(results: list[dict], path: Path) -> None:
+    """One panel per target speed: each controller's share of runs still bounding."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    speeds = sorted({r["v_des"] for r in results})
+    fig, axes = plt.subplots(1, len(speeds), figsize=(3.2 * len(speeds), 3.0), sharey=True,
+                             squeeze=False)
+    for ax, v in zip(axes[0], speeds, strict=True):
+        for controller in sorted({r["controller"] for r in results}):
+            group = [r for r in results if r["controller"] == controller and r["v_des"] == v]
+            if group:
+                t, share = survival(group)
+                ax.step(t, share, where="post", label=f"{controller} ({len(group)} runs)")
+        ax.set_title(f"command {v:g} m/s")
+        ax.set_xlabel("time [s]")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("share of runs still bounding")
+    axes[0][-1].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _stand(row: dict) -> str:
     """', standing S s first, B s crossfade' for a row of runs that start standing, else ''."""
     if not row.get("stand_s"):
@@ -343,6 +388,7 @@ def main(argv: list[str] | None = None) -> int:
     (a.out / "endurance.json").write_text(json.dumps(results, indent=2) + "\n")
     rows = table(results, a.seconds) + [""] + fall_rate_table(results)
     (a.out / "endurance.md").write_text("\n".join(rows) + "\n")
+    survival_plot(results, a.out / "survival.png")
     print("\n".join(rows))
     return 0
 
