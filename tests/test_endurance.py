@@ -157,3 +157,22 @@ def test_survival_steps_down_at_each_fall_and_keeps_runs_that_ended_standing():
     # 4 at risk at 10 s (3/4 left); the 60 s run leaves standing; 2 at risk at 100 s
     assert list(t) == [0.0, 10.0, 100.0, 300.0]
     assert list(share) == pytest.approx([1.0, 0.75, 0.375, 0.375])
+
+
+def test_from_files_pools_earlier_runs_and_refuses_what_is_not_one(tmp_path, capsys):
+    run = {"controller": "a", "v_des": 1.0, "fell": False, "seconds_run": 300.0,
+           "mean_speed_mps": 1.0, "yaw_drift_deg": 1.0, "seconds": 300.0}
+    first, second = tmp_path / "first.json", tmp_path / "second.json"
+    first.write_text(json.dumps([run]))
+    second.write_text(json.dumps([{**run, "fell": True, "seconds_run": 30.0, "seconds": 60.0}]))
+    assert main(["--from", str(first), str(second), "--out", str(tmp_path / "pooled")]) == 0
+    md = (tmp_path / "pooled" / "endurance.md").read_text()
+    assert "| falls | first fall at [s] |" in md  # runs of 300 and 60 s: no single length
+    assert "| a | 1 | 1/2 | 30.0 |" in md and "| a | 2 | 0.09 | 1 |" in md
+    assert (tmp_path / "pooled" / "survival.png").is_file()
+    (tmp_path / "bad.json").write_text(json.dumps([{"controller": "a"}]))
+    assert main(["--from", str(tmp_path / "bad.json"), "--out", str(tmp_path / "x")]) == 2
+    assert "not a list of endurance runs" in capsys.readouterr().err
+    (tmp_path / "cut.json").write_text('[{"controller"')
+    assert main(["--from", str(tmp_path / "cut.json"), "--out", str(tmp_path / "y")]) == 2
+    assert "cannot be read" in capsys.readouterr().err and not (tmp_path / "y").exists()

@@ -235,9 +235,11 @@ def run(controllers: list[str], speeds: list[float], seconds: float, trials: int
         return [f.result() for f in tqdm(futures, desc="endurance", unit="trial")]
 
 
-def table(results: list[dict], seconds: float) -> list[str]:
-    """Markdown: falls, time to fall, speed and yaw drift per controller and speed."""
-    rows = [f"| controller | v_des [m/s] | falls in {seconds:g} s | first fall at [s] | "
+def table(results: list[dict], seconds: float | None) -> list[str]:
+    """Markdown: falls, time to fall, speed and yaw drift per controller and speed (seconds:
+    the runs' length, None when they differ)."""
+    falls_in = f"falls in {seconds:g} s" if seconds else "falls"
+    rows = [f"| controller | v_des [m/s] | {falls_in} | first fall at [s] | "
             "speed [m/s] | yaw drift [deg], mean ± std (max abs) | run |",
             "|---|---|---|---|---|---|---|"]
     keys = sorted({(r["controller"], r["v_des"]) for r in results},
@@ -369,7 +371,12 @@ def main(argv: list[str] | None = None) -> int:
                     "action over S s (0: hand over at once)")
     ap.add_argument("--profile", default="",
                     help="a command profile TIME:SPEED,... instead of fixed speeds (in-process)")
+    ap.add_argument("--from", dest="from_files", type=Path, nargs="+", default=[],
+                    metavar="JSON", help="run nothing: tabulate and plot the runs of these "
+                    "endurance.json files together (e.g. two sets of start seeds) into OUT")
     a = ap.parse_args(argv)
+    if a.from_files:
+        return _tabulate(a.from_files, a.out)
     if a.profile and (a.lateral or a.push_interval or a.push_speed or a.stand):
         print("error: --lateral, pushes and --stand run with fixed speeds, not with --profile",
               file=sys.stderr)
@@ -384,12 +391,43 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    a.out.mkdir(parents=True, exist_ok=True)
-    (a.out / "endurance.json").write_text(json.dumps(results, indent=2) + "\n")
-    rows = table(results, a.seconds) + [""] + fall_rate_table(results)
-    (a.out / "endurance.md").write_text("\n".join(rows) + "\n")
-    survival_plot(results, a.out / "survival.png")
+    write_results(results, a.out)
+    return 0
+
+
+def write_results(results: list[dict], out: Path) -> None:
+    """OUT/endurance.json, OUT/endurance.md (printed too) and OUT/survival.png."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "endurance.json").write_text(json.dumps(results, indent=2) + "\n")
+    lengths = sorted({r["seconds"] for r in results if "seconds" in r})
+    rows = table(results, lengths[0] if len(lengths) == 1 else None)
+    rows += [""] + fall_rate_table(results)
+    (out / "endurance.md").write_text("\n".join(rows) + "\n")
+    survival_plot(results, out / "survival.png")
     print("\n".join(rows))
+
+
+RUN_KEYS = frozenset({"controller", "v_des", "fell", "seconds_run", "mean_speed_mps",
+                      "yaw_drift_deg"})
+"""What a run of endurance.json needs to be tabulated again (--from)."""
+
+
+def _tabulate(files: list[Path], out: Path) -> int:
+    """--from: the runs of earlier endurance.json files, written together into `out`."""
+    results = []
+    for f in files:
+        try:
+            rows = json.loads(f.read_text())
+        except (OSError, ValueError) as exc:
+            print(f"error: {f}: cannot be read as endurance results ({exc})", file=sys.stderr)
+            return 2
+        if not isinstance(rows, list) or not all(
+                isinstance(r, dict) and RUN_KEYS <= r.keys() for r in rows):
+            print(f"error: {f}: not a list of endurance runs ({', '.join(sorted(RUN_KEYS))})",
+                  file=sys.stderr)
+            return 2
+        results += rows
+    write_results(results, out)
     return 0
 
 
