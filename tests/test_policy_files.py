@@ -322,8 +322,14 @@ def test_the_policy_node_waits_for_its_command_readers_then_says_it_answers_anyw
         assert "/joint_commands has 0 readers after 1.0 s, not 2: answering anyway" in out, out
         assert proc.poll() is None  # and it runs on
     finally:
-        proc.send_signal(signal.SIGINT)
-        proc.communicate(timeout=30)
+        proc.send_signal(signal.SIGINT)  # right after the warning: the start-up's last gap
+        try:
+            proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:  # a hung node must not answer later tests' states
+            proc.kill()
+            proc.communicate()
+            raise
+    assert proc.returncode == 0
 
 
 def test_ctrl_c_while_the_policy_node_waits_for_its_driver_exits_cleanly():
@@ -342,3 +348,64 @@ def test_ctrl_c_while_the_policy_node_waits_for_its_driver_exits_cleanly():
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, seen + err
     assert "interrupted while starting" in err and "Traceback" not in seen + err
+
+
+def test_a_signal_between_the_policy_nodes_start_up_steps_ends_its_spin_without_raising(
+        monkeypatch):
+    """A Ctrl-C right after the readers' wait (the gap where "answering anyway" is logged)
+    is a flag the spin sees at once, not a KeyboardInterrupt thrown into rclpy's executor
+    set-up (which left the process hanging at exit)."""
+    from stoch2_policy import policy_node as P
+
+    class Node:
+        rt_priority = 0
+        waited = False
+
+        def check_driver(self):
+            pass
+
+        def wait_for_command_readers(self):
+            self.waited = True
+            os.kill(os.getpid(), signal.SIGINT)  # arrives after the wait's own handlers went
+
+    seen = []
+    monkeypatch.setattr(P, "spin_until_signal",
+                        lambda node, caught=None: seen.append(list(caught or [])))
+
+    def unexpected(signum, frame):
+        raise AssertionError("the signal reached the handler from before the node's spin")
+
+    before = {s: signal.signal(s, unexpected) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        node = Node()
+        P._spin(node)
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
+    assert node.waited and seen == [[signal.SIGINT]]
+
+
+def test_a_signal_during_the_driver_check_skips_the_readers_wait(monkeypatch):
+    from stoch2_policy import policy_node as P
+
+    class Node:
+        rt_priority = 0
+        waited = False
+
+        def check_driver(self):
+            os.kill(os.getpid(), signal.SIGTERM)
+
+        def wait_for_command_readers(self):
+            self.waited = True
+
+    seen = []
+    monkeypatch.setattr(P, "spin_until_signal",
+                        lambda node, caught=None: seen.append(list(caught or [])))
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        node = Node()
+        P._spin(node)
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
+    assert not node.waited and seen == [[signal.SIGTERM]]

@@ -308,8 +308,8 @@ def survival_plot(results: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     speeds = sorted({r["v_des"] for r in results})
-    fig, axes = plt.subplots(1, len(speeds), figsize=(3.2 * len(speeds), 3.0), sharey=True,
-                             squeeze=False)
+    width = max(3.2 * len(speeds), 5.0)  # one panel still has room for its legend
+    fig, axes = plt.subplots(1, len(speeds), figsize=(width, 3.0), sharey=True, squeeze=False)
     for ax, v in zip(axes[0], speeds, strict=True):
         for controller in sorted({r["controller"] for r in results}):
             group = [r for r in results if r["controller"] == controller and r["v_des"] == v]

@@ -39,6 +39,7 @@ from stoch2_sim import robot as R
 from stoch2_sim.config import SPINE_MODES, check_spine_mode, stamp_seconds
 from stoch2_sim.ros_node import (
     GcPauses,
+    catch_signals,
     log_final,
     make_executor,
     qos_profile,
@@ -276,10 +277,15 @@ def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
 
 
 def _spin(node: PolicyNode) -> None:
+    # Signals are a flag from here to the end: a Ctrl-C between the start-up steps (just
+    # after "answering anyway", say) used to land as a KeyboardInterrupt inside rclpy's
+    # executor set-up, and the process then hung at exit instead of stopping.
+    caught, _ = catch_signals()
     node.check_driver()
-    node.wait_for_command_readers()
+    if not caught:
+        node.wait_for_command_readers()
     set_rt_priority(node, node.rt_priority)
-    spin_until_signal(node)
+    spin_until_signal(node, caught=caught)
 
 
 def main(args: list[str] | None = None) -> int:

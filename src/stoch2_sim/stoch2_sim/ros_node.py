@@ -148,17 +148,21 @@ def wait_until(ready, timeout_s: float, poll_s: float = 0.05) -> bool:
     return done
 
 
-def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05) -> int | None:
+def spin_until_signal(node: Node, done=lambda: False, tick=lambda: 0.05,
+                      caught: list[int] | None = None) -> int | None:
     """Spin until SIGINT/SIGTERM or done(); returns the signal number, if any.
 
     tick() runs between callbacks and returns how long [s] the next wait may last.
+    caught: the list of a catch_signals() the caller installed before its own start-up
+    steps (a signal already in it ends the spin at once); None: install one now.
 
     Call after rclpy.init(signal_handler_options=SignalHandlerOptions.NO), so that a
     signal never lands inside a callback and the node can finish cleanly. Before the
     loop, the objects built at start-up are frozen out of the garbage collector's reach
     (freeze_startup_objects).
     """
-    caught, _ = catch_signals()  # kept after the loop: a second Ctrl-C must not cut finish()
+    if caught is None:  # kept after the loop: a second Ctrl-C must not cut finish()
+        caught, _ = catch_signals()
     executor = make_executor()
     executor.add_node(node)
     freeze_startup_objects()
