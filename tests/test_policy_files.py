@@ -350,31 +350,32 @@ def test_ctrl_c_while_the_policy_node_waits_for_its_driver_exits_cleanly():
     assert "interrupted while starting" in err and "Traceback" not in seen + err
 
 
-def test_a_signal_between_the_policy_nodes_start_up_steps_ends_its_spin_without_raising(
-        monkeypatch):
-    """A Ctrl-C right after the readers' wait (the gap where "answering anyway" is logged)
-    is a flag the spin sees at once, not a KeyboardInterrupt thrown into rclpy's executor
-    set-up (which left the process hanging at exit)."""
+def _spin_with_a_signal(monkeypatch, sig: int, during: str) -> tuple[object, list]:
+    """policy_node._spin on a stand-in node whose start-up step `during` sends `sig` to this
+    process, with handlers that fail the test if the signal reaches them; returns the node
+    and the caught lists the spin was handed."""
     from stoch2_policy import policy_node as P
 
     class Node:
         rt_priority = 0
-        waited = False
+        steps: list = []
 
         def check_driver(self):
-            pass
+            self.steps.append("check_driver")
+            if during == "check_driver":
+                os.kill(os.getpid(), sig)
 
         def wait_for_command_readers(self):
-            self.waited = True
-            os.kill(os.getpid(), signal.SIGINT)  # arrives after the wait's own handlers went
-
-    seen = []
-    monkeypatch.setattr(P, "spin_until_signal",
-                        lambda node, caught=None: seen.append(list(caught or [])))
+            self.steps.append("wait_for_command_readers")
+            if during == "wait_for_command_readers":  # after the wait's own handlers went
+                os.kill(os.getpid(), sig)
 
     def unexpected(signum, frame):
         raise AssertionError("the signal reached the handler from before the node's spin")
 
+    seen: list = []
+    monkeypatch.setattr(P, "spin_until_signal",
+                        lambda node, caught=None: seen.append(list(caught or [])))
     before = {s: signal.signal(s, unexpected) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         node = Node()
@@ -382,30 +383,19 @@ def test_a_signal_between_the_policy_nodes_start_up_steps_ends_its_spin_without_
     finally:
         for s, handler in before.items():
             signal.signal(s, handler)
-    assert node.waited and seen == [[signal.SIGINT]]
+    return node, seen
+
+
+def test_a_signal_between_the_policy_nodes_start_up_steps_ends_its_spin_without_raising(
+        monkeypatch):
+    """A Ctrl-C right after the readers' wait (the gap where "answering anyway" is logged)
+    is a flag the spin sees at once, not a KeyboardInterrupt thrown into rclpy's executor
+    set-up (which left the process hanging at exit)."""
+    node, seen = _spin_with_a_signal(monkeypatch, signal.SIGINT, "wait_for_command_readers")
+    assert node.steps == ["check_driver", "wait_for_command_readers"]
+    assert seen == [[signal.SIGINT]]
 
 
 def test_a_signal_during_the_driver_check_skips_the_readers_wait(monkeypatch):
-    from stoch2_policy import policy_node as P
-
-    class Node:
-        rt_priority = 0
-        waited = False
-
-        def check_driver(self):
-            os.kill(os.getpid(), signal.SIGTERM)
-
-        def wait_for_command_readers(self):
-            self.waited = True
-
-    seen = []
-    monkeypatch.setattr(P, "spin_until_signal",
-                        lambda node, caught=None: seen.append(list(caught or [])))
-    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        node = Node()
-        P._spin(node)
-    finally:
-        for s, handler in before.items():
-            signal.signal(s, handler)
-    assert not node.waited and seen == [[signal.SIGTERM]]
+    node, seen = _spin_with_a_signal(monkeypatch, signal.SIGTERM, "check_driver")
+    assert node.steps == ["check_driver"] and seen == [[signal.SIGTERM]]
