@@ -390,7 +390,7 @@ def test_a_signal_between_the_policy_nodes_start_up_steps_ends_its_spin_without_
         monkeypatch):
     """A Ctrl-C right after the readers' wait (the gap where "answering anyway" is logged)
     is a flag the spin sees at once, not a KeyboardInterrupt thrown into rclpy's executor
-    set-up (which left the process hanging at exit)."""
+    set-up (once a node so interrupted ran on instead of stopping)."""
     node, seen = _spin_with_a_signal(monkeypatch, signal.SIGINT, "wait_for_command_readers")
     assert node.steps == ["check_driver", "wait_for_command_readers"]
     assert seen == [[signal.SIGINT]]

@@ -278,8 +278,8 @@ def driver_spine_mode(node: Node, driver: str, wait_s: float) -> str | None:
 
 def _spin(node: PolicyNode) -> None:
     # Signals are a flag from here to the end: a Ctrl-C between the start-up steps (just
-    # after "answering anyway", say) used to land as a KeyboardInterrupt inside rclpy's
-    # executor set-up, and the process then hung at exit instead of stopping.
+    # after "answering anyway", say) used to be a KeyboardInterrupt wherever the interpreter
+    # was, and once it was lost there: the node ran on and answered states.
     caught, _ = catch_signals()
     node.check_driver()
     if not caught:
