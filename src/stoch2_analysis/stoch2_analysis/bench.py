@@ -284,64 +284,54 @@ def _sb3_rate(workers: int, updates: int) -> float:
     return rate
 
 
-def _pingpong(count: int = 3000) -> float:
-    """Round trips per second of a bare rclpy request/response loop between two processes."""
+def _run_beside(side: list[list[str]], ping: list[str]) -> float:
+    """Start the `side` modules (python -m ...), run the `ping` module's command to its end,
+    stop the side ones (SIGINT, then SIGKILL after 10 s: never leave one spinning on a core);
+    the pingpong_per_s the ping printed last."""
     import subprocess
     import sys
 
     from stoch2_analysis.bringup import child_env
 
     env = child_env()
-    echo = subprocess.Popen([sys.executable, "-m", "stoch2_analysis.pingpong_node", "echo"],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    procs = [subprocess.Popen([sys.executable, "-m", *args], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for args in side]
     try:
-        out = subprocess.run([sys.executable, "-m", "stoch2_analysis.pingpong_node", "ping",
-                              str(count)], env=env, capture_output=True, text=True, check=True,
-                             timeout=120)
+        out = subprocess.run([sys.executable, "-m", *ping], env=env, capture_output=True,
+                             text=True, check=True, timeout=120)
     finally:
-        echo.terminate()
-        try:
-            echo.wait(timeout=10)
-        except subprocess.TimeoutExpired:  # never leave the echo spinning on a core
-            echo.kill()
-            echo.wait(timeout=10)
+        for proc in procs:
+            proc.send_signal(signal.SIGINT)
+        for proc in procs:
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
     return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
+
+
+PINGPONG = "stoch2_analysis.pingpong_node"
+
+
+def _pingpong(count: int = 3000) -> float:
+    """Round trips per second of a bare rclpy request/response loop between two processes."""
+    return _run_beside([[PINGPONG, "echo"]], [PINGPONG, "ping", str(count)])
 
 
 def _contract_pingpong(folder: Path, count: int = 3000) -> float:
     """Round trips per second of the graph ping-pong (stoch2_analysis.pingpong_node
     graph_ping): the contract's four state messages out and one command back each round,
     with the recorder recording all five topics, and nothing else (no physics, no policy)."""
-    import subprocess
-    import sys
-
-    from stoch2_analysis.bringup import child_env
     from stoch2_analysis.pingpong_node import graph_topic
     from stoch2_sim import interfaces as I
 
-    env = child_env()
     topics = ",".join(f"{graph_topic(t)}={t.msg_type}" for t in I.TOPICS)
-    side = [subprocess.Popen([sys.executable, "-m", "stoch2_analysis.recorder_node",
-                              "--ros-args", "-p", f"out:={folder / 'contract_bag'}",
-                              "-p", f"topics:=[{topics}]"],
-                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
-            subprocess.Popen([sys.executable, "-m", "stoch2_analysis.pingpong_node",
-                              "graph_echo"],
-                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    try:
-        out = subprocess.run([sys.executable, "-m", "stoch2_analysis.pingpong_node",
-                              "graph_ping", str(count), "1"], env=env, capture_output=True,
-                             text=True, check=True, timeout=120)
-    finally:
-        for proc in side:
-            proc.send_signal(signal.SIGINT)
-        for proc in side:
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:  # never leave one spinning on a core
-                proc.kill()
-                proc.wait(timeout=10)
-    return json.loads(out.stdout.strip().splitlines()[-1])["pingpong_per_s"]
+    recorder = ["stoch2_analysis.recorder_node", "--ros-args", "-p",
+                f"out:={folder / 'contract_bag'}", "-p", f"topics:=[{topics}]"]
+    return _run_beside([recorder, [PINGPONG, "graph_echo"]],
+                       [PINGPONG, "graph_ping", str(count), "1"])
 
 
 def _graph_run(mode: str, seconds: float, folder: Path, sim: dict | None = None,

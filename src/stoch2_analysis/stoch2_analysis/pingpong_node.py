@@ -53,10 +53,20 @@ def echo(node: Node) -> None:
     qos = qos_profile(I.STATE_QOS)
     pub = node.create_publisher(JointState, PONG, qos)
     node.create_subscription(JointState, PING, pub.publish, qos)
+    _spin_forever(node)
+
+
+def _spin_forever(node: Node) -> None:
+    """Spin `node` on the stack's executor until interrupted (an echo's life)."""
     executor = make_executor()
     executor.add_node(node)
     while rclpy.ok():
         executor.spin_once(timeout_sec=0.1)
+
+
+def _rate(count: int, wall_s: float) -> dict:
+    """A ping's result line."""
+    return {"round_trips": count, "wall_s": wall_s, "pingpong_per_s": count / wall_s}
 
 
 def ping(node: Node, count: int) -> dict:
@@ -76,8 +86,7 @@ def ping(node: Node, count: int) -> dict:
         pub.publish(msg)
         while len(got) <= k:
             executor.spin_once(timeout_sec=1.0)
-    wall = time.perf_counter() - t0
-    return {"round_trips": count, "wall_s": wall, "pingpong_per_s": count / wall}
+    return _rate(count, time.perf_counter() - t0)
 
 
 def graph_echo(node: Node) -> None:
@@ -99,10 +108,7 @@ def graph_echo(node: Node) -> None:
     node.create_subscription(JointState, graph_topic(I.JOINT_STATES), take("joints"),
                              qos_profile(I.JOINT_STATES.qos))
     node.create_subscription(Imu, graph_topic(I.IMU), take("imu"), qos_profile(I.IMU.qos))
-    executor = make_executor()
-    executor.add_node(node)
-    while rclpy.ok():
-        executor.spin_once(timeout_sec=0.1)
+    _spin_forever(node)
 
 
 def graph_ping(node: Node, count: int, other_readers: int = 0) -> dict:
@@ -137,8 +143,7 @@ def graph_ping(node: Node, count: int, other_readers: int = 0) -> dict:
             pub.publish(msg)
         while len(got) <= k:
             executor.spin_once(timeout_sec=1.0)
-    wall = time.perf_counter() - t0
-    return {"round_trips": count, "wall_s": wall, "pingpong_per_s": count / wall}
+    return _rate(count, time.perf_counter() - t0)
 
 
 def main(argv: list[str] | None = None) -> int:
