@@ -122,3 +122,21 @@ def test_poisson_interval_matches_the_tables(count, lower, upper):
 def test_poisson_interval_refuses_a_negative_count():
     with pytest.raises(ValueError, match="count"):
         U.poisson_interval(-1)
+
+
+@pytest.mark.parametrize("count, hours, other, other_hours, p", [
+    (0, 1.0, 5, 1.0, 1 / 32),  # equal exposure: 0.5 ** 5
+    (1, 1.0, 5, 1.0, 7 / 64),  # (1 + 6) / 2 ** 6
+    (5, 1.0, 1, 1.0, 63 / 64),  # the other way round: all but P(X = 6)
+    (1, 1.0, 1, 3.0, 1.0 - 0.25 ** 2),  # share 1/4: P(X <= 1) of Binomial(2, 1/4)
+    (0, 2.0, 0, 1.0, 1.0)])  # no events: nothing to tell
+def test_rate_test_worked_by_hand(count, hours, other, other_hours, p):
+    assert U.rate_test(count, hours, other, other_hours) == pytest.approx(p, abs=1e-12)
+
+
+@pytest.mark.parametrize("args, name", [((-1, 1.0, 0, 1.0), "count"), ((0, 0.0, 0, 1.0), "hours"),
+                                        ((0, 1.0, 1.5, 1.0), "other_count"),
+                                        ((0, 1.0, 0, float("nan")), "other_hours")])
+def test_rate_test_refuses_bad_input_naming_it(args, name):
+    with pytest.raises(ValueError, match=name):
+        U.rate_test(*args)

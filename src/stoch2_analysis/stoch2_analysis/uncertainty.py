@@ -209,3 +209,19 @@ def poisson_interval(count: int, confidence: float = 0.95) -> tuple[float, float
     lower = 0.0 if count == 0 else solve(lambda m: 1.0 - _poisson_cdf(count - 1, m) < tail)
     upper = solve(lambda m: _poisson_cdf(count, m) > tail)
     return lower, upper
+
+
+def rate_test(count: int, hours: float, other_count: int, other_hours: float) -> float:
+    """One-sided exact p that events happen less often in the first group than in the other:
+    given the n = count + other_count events of both, under equal rates the first group's
+    count is Binomial(n, hours / (hours + other_hours)), and p = P(X <= count) (the
+    conditional test of two Poisson rates). No events at all gives p = 1."""
+    for name, value in (("count", count), ("other_count", other_count)):
+        if not (isinstance(value, (int, np.integer)) and value >= 0):
+            raise ValueError(f"{name} must be a whole number >= 0, got {value!r}")
+    for name, value in (("hours", hours), ("other_hours", other_hours)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a number of hours > 0, got {value!r}")
+    n, share = count + other_count, hours / (hours + other_hours)
+    return float(sum(math.comb(n, k) * share ** k * (1.0 - share) ** (n - k)
+                     for k in range(count + 1)))
