@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from stoch2_analysis.uncertainty import poisson_interval, rate_test
+from stoch2_analysis.endurance import fall_rate
+from stoch2_analysis.uncertainty import rate_test
 
 P_MAX, SPEED_SLACK_MPS, HEADING_SLACK_RUNS, HEADING_DEG = 0.1, 0.1, 2, 10.0
 
@@ -27,11 +28,8 @@ def group(rows: list[dict], name: str) -> dict:
     if not mine:
         raise SystemExit(f"no runs of {name!r} (controllers: "
                          f"{sorted({r['controller'] for r in rows})})")
-    hours = sum(r["seconds_run"] for r in mine) / 3600.0
-    falls = sum(bool(r["fell"]) for r in mine)
-    lo, hi = poisson_interval(falls)
-    return {"runs": len(mine), "falls": falls, "hours": hours, "rate": falls / hours,
-            "low": lo / hours, "high": hi / hours,
+    rate = fall_rate(mine)
+    return {**rate, "low": rate["per_hour_95"][0], "high": rate["per_hour_95"][1],
             "error": float(np.mean([abs(r["mean_speed_mps"] - r["v_des"]) for r in mine])),
             "heading": sum(abs(r["yaw_drift_deg"]) <= HEADING_DEG for r in mine),
             "fell_at": [r["seconds_run"] for r in mine if r["fell"]]}
@@ -48,7 +46,7 @@ def main(argv: list[str]) -> int:
     for label, g in (("entry " + entry, e), ("candidate " + candidate, c)):
         at = ", ".join(f"{t:.0f}" for t in g["fell_at"])
         print(f"| {label} | {g['runs']} | {g['falls']} ({at}) | {g['hours']:.2f} | "
-              f"{g['rate']:.2f} [{g['low']:.2f}, {g['high']:.2f}] | {g['error']:.3f} | "
+              f"{g['per_hour']:.2f} [{g['low']:.2f}, {g['high']:.2f}] | {g['error']:.3f} | "
               f"{g['heading']} |")
     checks = {
         "falls less often (p < 0.1)": c["falls"] < e["falls"] and p < P_MAX,
