@@ -18,9 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from stoch2_analysis.endurance import fall_rate
+from stoch2_analysis.schedule_choice import MARGIN_MPS
 from stoch2_analysis.uncertainty import rate_test
 
-P_MAX, SPEED_SLACK_MPS, HEADING_SLACK_RUNS, HEADING_DEG = 0.1, 0.1, 2, 10.0
+P_MAX, HEADING_SLACK_RUNS, HEADING_DEG = 0.1, 2, 10.0
 
 
 def group(rows: list[dict], name: str) -> dict:
@@ -50,7 +51,7 @@ def main(argv: list[str]) -> int:
               f"{g['heading']} |")
     checks = {
         "falls less often (p < 0.1)": c["falls"] < e["falls"] and p < P_MAX,
-        "speed error at most the entry's + 0.1 m/s": c["error"] <= e["error"] + SPEED_SLACK_MPS,
+        "speed error at most the entry's + 0.1 m/s": c["error"] <= e["error"] + MARGIN_MPS,
         "at most 2 fewer runs within 10°": c["heading"] >= e["heading"] - HEADING_SLACK_RUNS}
     print(f"\none-sided exact test, candidate falls less often: p = {p:.3f}")
     for what, ok in checks.items():
