@@ -32,12 +32,14 @@ SOURCES = [
     (A + "long_episodes_v2_fitted/screen", S + "spine_speeds/v2.pt", "spine", (2.0,)),
     (A + "spine_v05_long/screen", "spine_speeds", "spine", (0.5,)),
     (A + "spine_v05_long/confirm", "spine_speeds", "spine", (0.5,)),
+    ("docs/study/fall_rates_stop22/more", "spine_speeds", "spine", (0.5, 1.0, 1.5, 2.0)),
     # rigid: its 0.5 m/s entry since the twenty-first stop is the long-episode seed-0 pick
     ("docs/study/endurance_long_stop17", "rigid_speeds", "rigid", (1.0, 1.5, 2.0)),
     ("docs/study/endurance_long_stop20", "rigid_speeds", "rigid", (1.0, 1.5, 2.0)),
     (A + "long_episodes/eval_rigid", "rigid_v0.5_long_seed0.pt", "rigid", (0.5,)),
     (A + "long_confirm/rigid", A + "long_confirm/rigid_speeds_candidate.schedule.json",
      "rigid", (0.5,)),
+    ("docs/study/fall_rates_stop22/more", "rigid_speeds", "rigid", (0.5, 1.0, 1.5, 2.0)),
 ]
 
 
