@@ -27,7 +27,7 @@ _spec.loader.exec_module(long_confirm)
 RELEASED = "spine_speeds"
 SPEED_GAIN_MPS = 0.15   # the candidate's |speed - 0.5| must be this much below the released one's
 SCREEN_SLACK_FALLS = 1  # the screen lets through a pick that fell at most this many times more
-HEADING_SLACK_RUNS = 2
+HEADING_SLACK_RUNS = long_confirm.HEADING_SLACK_RUNS  # the same 2 runs as test C
 
 
 def _table(groups: dict[str, dict]) -> None:
