@@ -67,7 +67,7 @@ def schedule_entries(schedule: str, speeds: list[float], candidates: list[str]
     """For each speed, the candidate whose bytes are the schedule's policy at that command;
     ValueError when none is."""
     from stoch2_policy.controllers import make_controller
-    from stoch2_policy.schedule import Interpolated
+    from stoch2_policy.schedule import Ensemble, Interpolated
 
     controller = make_controller(schedule)
     by_digest = {_digest(Path(c)): c for c in candidates}
@@ -78,6 +78,9 @@ def schedule_entries(schedule: str, speeds: list[float], candidates: list[str]
         if isinstance(entry, Interpolated):
             raise ValueError(f"{schedule} at {speed:g} m/s runs an interpolated entry "
                              f"({entry.describe(controller.policies)}), not one policy file")
+        if isinstance(entry, Ensemble):
+            raise ValueError(f"{schedule} at {speed:g} m/s runs an ensemble ({entry.name}), "
+                             "not one policy file")
         file = entry.name
         entry = by_digest.get(_digest(file))
         if entry is None:

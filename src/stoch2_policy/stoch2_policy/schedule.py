@@ -28,6 +28,12 @@ design points: the entry's raw output is (1 - weight) of the slower policy's plu
 the faster one's, through the one prior. A command picks the nearest entry, trained or
 interpolated. The speed a blend runs at is not linear in its weight, so the weight is set
 by measurement (docs/study/ablations/rules.md, thirteenth stop), not from the speeds.
+
+A trained speed may list several files, `"2.0": ["v2.pt", "v2_b.pt"]`: an ensemble, whose
+raw output is the mean of its members' (action averaging over policies trained at that
+speed, as a bagged controller averages its members). Every member must have been trained at
+that speed, and the members of one ensemble must agree on their inputs and outputs to the
+field (the body rates, the steering output and its lateral settings).
 """
 
 from __future__ import annotations
@@ -105,6 +111,27 @@ class Interpolated:
         """e.g. '0.7 x v1.pt + 0.3 x v2.pt'."""
         return (f"{1.0 - self.weight:g} x {Path(policies[self.low].name).name} + "
                 f"{self.weight:g} x {Path(policies[self.high].name).name}")
+
+
+@dataclass(frozen=True)
+class Ensemble:
+    """A trained speed's entry of several policies: the mean of their raw outputs."""
+
+    members: tuple
+
+    @property
+    def metadata(self) -> dict:
+        """The first member's (the members agree on every field a schedule checks)."""
+        return self.members[0].metadata
+
+    @property
+    def prior(self):
+        return self.members[0].prior
+
+    @property
+    def name(self) -> str:
+        """e.g. 'mean of v2.pt, v2_b.pt'."""
+        return "mean of " + ", ".join(Path(m.name).name for m in self.members)
 
 
 class ScheduledController:
@@ -186,6 +213,9 @@ class ScheduledController:
     def _output(self, policy, observation: np.ndarray, extra: np.ndarray) -> np.ndarray:
         """One entry's output; `extra` is the schedule prior's inputs, without the rates
         for an entry that does not take them."""
+        if isinstance(policy, Ensemble):
+            return np.mean([self._output(m, observation, extra) for m in policy.members],
+                           axis=0, dtype=np.float64).astype(np.float32)
         if isinstance(policy, Interpolated):
             low = self._output(self.policies[policy.low], observation, extra)
             high = self._output(self.policies[policy.high], observation, extra)
@@ -251,9 +281,10 @@ def _interpolated(raw, path: Path) -> dict[float, Interpolated]:
     return out
 
 
-def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, float] | None,
-                                      dict[float, Interpolated]]:
-    """A schedule file's entries (speed -> file as written), blend_s, command range (None
+def read_entries(path: Path) -> tuple[dict[float, str | tuple[str, ...]], float,
+                                      tuple[float, float] | None, dict[float, Interpolated]]:
+    """A schedule file's entries (speed -> file as written, or a tuple of files for an
+    ensemble), blend_s, command range (None
     when the file names none) and interpolated entries ({} when none), checked for form only
     (no policy is loaded); ScheduleError naming what is wrong."""
     path = Path(path)
@@ -267,12 +298,23 @@ def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, floa
     raw = doc.get("policies")
     if not isinstance(raw, dict) or not raw:
         raise ScheduleError(f"{path}: policies must map speeds to policy files")
-    entries: dict[float, str] = {}
+    entries: dict[float, str | tuple[str, ...]] = {}
     for key, file in raw.items():
         speed = _speed(key, path)
         if speed in entries:
             raise ScheduleError(f"{path}: speed {speed:g} m/s is listed twice")
-        entries[speed] = str(file)
+        if isinstance(file, list):
+            if not file or not all(isinstance(f, str) and f for f in file):
+                raise ScheduleError(f"{path}: policies entry {key!r} is {file!r}, needs a "
+                                    "file or a non-empty list of files (an ensemble)")
+            if len(set(file)) != len(file):
+                raise ScheduleError(f"{path}: ensemble {key!r} lists a file twice: {file!r}")
+            entries[speed] = tuple(file)
+        elif isinstance(file, str) and file:
+            entries[speed] = file
+        else:
+            raise ScheduleError(f"{path}: policies entry {key!r} is {file!r}, needs a file "
+                                "or a non-empty list of files (an ensemble)")
     blend = doc.get("blend_s", BLEND_S)
     if not (is_real(blend) and blend >= 0.0):
         raise ScheduleError(f"{path}: blend_s is {blend!r}, needs a number of seconds >= 0")
@@ -284,47 +326,89 @@ def read_entries(path: Path) -> tuple[dict[float, str], float, tuple[float, floa
 
 def read_schedule(path: Path) -> ScheduledController:
     """A schedule file as a controller; ScheduleError naming what is wrong."""
-    from stoch2_policy.policy_file import PolicyFileError, load_policy
-
     path = Path(path)
     entries, blend, commands, interpolated = read_entries(path)
     policies, first = {}, None
-    for speed, file in entries.items():
-        try:
-            policy = load_policy(path.parent / file)
-        except (PolicyFileError, OSError) as exc:
-            raise ScheduleError(f"{path}: policy for {speed!r} m/s: {exc}") from exc
-        meta = policy.metadata
-        if policy.takes_command:
-            raise ScheduleError(f"{path}: {file} is speed-conditioned; a schedule holds "
-                                "fixed-speed policies")
-        trained = float(meta.get("v_des", math.nan))
-        if not math.isclose(trained, speed, abs_tol=1e-9):
-            raise ScheduleError(f"{path}: {file} was trained at v_des {trained:g} m/s, "
-                                f"listed under {speed!r}")
-        if first is None:
-            first = (file, meta)
-        else:
-            for field in SHARED:
-                mine, theirs = _shared(meta, field), _shared(first[1], field)
-                if mine != theirs:
-                    raise ScheduleError(f"{path}: {file} and {first[0]} differ in {field}: "
-                                        f"{mine!r} against {theirs!r}")
-            if _torque_limit(meta) != _torque_limit(first[1]):
-                raise ScheduleError(f"{path}: {file} and {first[0]} differ in "
-                                    f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
-                                    f" against {_torque_limit(first[1])!r}")
-        policies[speed] = policy
+    for speed, files in entries.items():
+        members = []
+        for file in (files if isinstance(files, tuple) else (files,)):
+            policy = _entry_policy(path, speed, file)
+            if first is None:
+                first = (file, policy.metadata)
+            else:
+                _check_shared(path, file, policy.metadata, *first)
+            if members:
+                _check_member(path, speed, file, policy.metadata, members[0].metadata)
+            members.append(policy)
+        policies[speed] = Ensemble(tuple(members)) if isinstance(files, tuple) else members[0]
     return ScheduledController(policies, str(path), blend, commands, interpolated)
 
 
-def write_schedule(path: Path, files: dict[float, str], blend_s: float = BLEND_S,
+def _entry_policy(path: Path, speed: float, file: str):
+    """The policy `file` of schedule `path` listed under `speed`, loaded and checked to be a
+    fixed-speed policy trained at that speed."""
+    from stoch2_policy.policy_file import PolicyFileError, load_policy
+
+    try:
+        policy = load_policy(path.parent / file)
+    except (PolicyFileError, OSError) as exc:
+        raise ScheduleError(f"{path}: policy for {speed!r} m/s: {exc}") from exc
+    if policy.takes_command:
+        raise ScheduleError(f"{path}: {file} is speed-conditioned; a schedule holds "
+                            "fixed-speed policies")
+    trained = float(policy.metadata.get("v_des", math.nan))
+    if not math.isclose(trained, speed, abs_tol=1e-9):
+        raise ScheduleError(f"{path}: {file} was trained at v_des {trained:g} m/s, "
+                            f"listed under {speed!r}")
+    return policy
+
+
+def _check_shared(path: Path, file: str, meta: dict, first_file: str, first: dict) -> None:
+    """ScheduleError naming the field where `meta` and the schedule's first policy's differ
+    in what every entry must share."""
+    for field in SHARED:
+        mine, theirs = _shared(meta, field), _shared(first, field)
+        if mine != theirs:
+            raise ScheduleError(f"{path}: {file} and {first_file} differ in {field}: "
+                                f"{mine!r} against {theirs!r}")
+    if _torque_limit(meta) != _torque_limit(first):
+        raise ScheduleError(f"{path}: {file} and {first_file} differ in "
+                            f"env_config.spine_torque_limit_nm: {_torque_limit(meta)!r}"
+                            f" against {_torque_limit(first)!r}")
+
+
+ENSEMBLE_SAME = ("obs_names", "action_names", "lateral")
+"""What the members of one ensemble must agree on as written (the rate inputs, the steering
+output and its setting included), beyond what every schedule entry shares."""
+
+
+def _as_written(meta: dict, field: str):
+    """meta[field], a lateral entry with the fields files from before them lack at their
+    defaults (steer_residual 0: no steering output)."""
+    value = meta.get(field)
+    if field == "lateral" and isinstance(value, dict):
+        return {**LATERAL_ADDED, **value}
+    return value
+
+
+def _check_member(path: Path, speed: float, file: str, meta: dict, first: dict) -> None:
+    for field in ENSEMBLE_SAME:
+        mine, theirs = _as_written(meta, field), _as_written(first, field)
+        if mine != theirs:
+            raise ScheduleError(f"{path}: ensemble {speed:g} m/s: {file} differs from its "
+                                f"first member in {field}: {mine!r} against {theirs!r}")
+
+
+def write_schedule(path: Path, files: dict[float, str | tuple[str, ...]],
+                   blend_s: float = BLEND_S,
                    commands: tuple[float, float] | None = None,
                    interpolated: dict[float, Interpolated] | None = None) -> Path:
-    """Write a schedule of `files` (speed -> file relative to the schedule's folder) taking
-    `commands` (None: its trained speeds' range), with `interpolated` entries if any."""
+    """Write a schedule of `files` (speed -> file relative to the schedule's folder, or a
+    tuple of them for an ensemble) taking `commands` (None: its trained speeds' range), with
+    `interpolated` entries if any."""
     doc = {"format": SCHEDULE_FORMAT, "blend_s": blend_s,
-           "policies": {f"{v:g}": str(f) for v, f in sorted(files.items())}}
+           "policies": {f"{v:g}": ([str(x) for x in f] if isinstance(f, (tuple, list))
+                                   else str(f)) for v, f in sorted(files.items())}}
     if commands is not None:
         doc["commands"] = [float(v) for v in check_commands(commands, tuple(sorted(files)),
                                                             str(path))]
