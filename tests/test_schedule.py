@@ -327,3 +327,70 @@ def test_an_interpolated_entry_must_lie_between_and_not_on_a_trained_speed(tmp_p
     with pytest.raises(ScheduleError, match="interpolated entry 2 m/s is also a trained speed"):
         _interpolated(tmp_path, {2.0: Interpolated(1.0, 2.0, 0.3)})
     assert not (tmp_path / "mixed.schedule.json").exists()  # nothing half-written
+
+
+DOCS = Path(__file__).parents[1] / "docs" / "study"
+V2_LONG = DOCS / "ablations" / "long_episodes" / "picks" / "spine_v2.0_long_seed0.pt"
+V2_RATES = DOCS / "policies" / "rates" / "spine7_v2.0.pt"  # takes the body rates
+
+
+def _ensemble(tmp_path, members, name="ens.schedule.json"):
+    folder = policy_path("spine").parent / "spine_speeds"
+    files = {1.0: str(folder / "v1.pt"), 2.0: tuple(str(m) for m in members)}
+    return write_schedule(tmp_path / name, files)
+
+
+def test_an_ensemble_entry_is_the_mean_of_its_members_outputs(tmp_path):
+    from stoch2_policy import observation as O
+    from stoch2_policy.schedule import Ensemble, read_entries
+    v2 = policy_path("spine").parent / "spine_speeds" / "v2.pt"
+    path = _ensemble(tmp_path, [v2, V2_LONG])
+    assert json.loads(path.read_text())["policies"]["2"] == [str(v2), str(V2_LONG)]
+    assert read_entries(path)[0][2.0] == (str(v2), str(V2_LONG))  # round trip
+    schedule = read_schedule(path)
+    entry = schedule.policies[2.0]
+    assert isinstance(entry, Ensemble) and len(entry.members) == 2
+    assert schedule.metadata["schedule"]["2"] == "mean of v2.pt, spine_v2.0_long_seed0.pt"
+    assert schedule.active is entry  # the fastest, as for a single policy
+    sim = Simulator(SimConfig(seed=3, start_noise_rad=0.01))
+    schedule.reset()
+    for _ in range(20):
+        sim.step(make_targets(schedule.act(O.from_state(sim.state), sim.state.time_s)))
+    obs = O.from_state(sim.state)
+    extra = schedule.prior.observation(obs)
+    x = torch.as_tensor(O.policy_input(obs, extra, None), dtype=torch.float32)
+    with torch.no_grad():
+        a, b = (m.actor(x).numpy() for m in entry.members)
+        got = schedule._output(entry, obs, extra)
+    assert got.dtype == np.float32 and not np.allclose(a, b)
+    assert np.allclose(got, (a.astype(np.float64) + b) / 2.0, atol=1e-7)
+    one = read_schedule(_ensemble(tmp_path, [v2], "one.schedule.json"))  # a list of one
+    with torch.no_grad():
+        assert np.array_equal(one._output(one.policies[2.0], obs, extra), a)
+
+
+@pytest.mark.parametrize("members, message", [
+    ([], "policies entry '2' is \\[\\], needs a file or a non-empty list"),
+    (["v2.pt", "v2.pt"], "ensemble '2' lists a file twice"),
+    (["v2.pt", 3], "needs a file or a non-empty list of files"),
+    (["v2.pt", "v1.pt"], "v1.pt was trained at v_des 1 m/s, listed under 2.0"),
+    (["v2.pt", str(V2_RATES)], "ensemble 2 m/s: .*spine7_v2.0.pt differs from its first "
+                               "member in obs_names"),
+])
+def test_a_bad_ensemble_is_refused_naming_it(tmp_path, members, message):
+    folder = policy_path("spine").parent / "spine_speeds"
+    path = tmp_path / "bad.schedule.json"
+    files = [str(folder / m) if isinstance(m, str) and m.startswith("v") else m
+             for m in members]
+    path.write_text(json.dumps({"format": "stoch2-schedule/1", "policies": {
+        "1": str(folder / "v1.pt"), "2": files}}))
+    with pytest.raises(ScheduleError, match=f"{path}: .*{message}"):
+        read_schedule(path)
+
+
+def test_the_schedule_choice_refuses_an_ensemble_as_one_file(tmp_path):
+    from stoch2_analysis.schedule_choice import schedule_entries
+    v2 = policy_path("spine").parent / "spine_speeds" / "v2.pt"
+    path = _ensemble(tmp_path, [v2, V2_LONG])
+    with pytest.raises(ValueError, match="at 2 m/s runs an ensemble \\(mean of v2.pt"):
+        schedule_entries(str(path), [2.0], [str(v2)])
