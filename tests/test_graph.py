@@ -212,3 +212,29 @@ def test_lockstep_graph_runs_a_steering_policy_as_in_process(tmp_path):
     err_q = float(np.abs(bag.position - ref.position).max())
     err_x = float(np.abs(bag.base_position - ref.base_position).max())
     assert err_q <= 1e-9 and err_x <= 1e-9
+
+
+def test_lockstep_graph_runs_an_ensemble_entry_as_in_process(tmp_path):
+    """A schedule whose 2.0 m/s entry is an ensemble (the mean raw output of two policies
+    trained at 2.0 m/s): the policy node reads the file and runs it exactly as run_trial
+    does. Through the graph, to 1e-9."""
+    from pathlib import Path
+
+    from stoch2_policy.controllers import policy_path
+    from stoch2_policy.schedule import Ensemble, write_schedule
+
+    folder = policy_path("spine").parent / "spine_speeds"
+    other = (Path(__file__).parents[1] / "docs" / "study" / "ablations" / "long_episodes"
+             / "picks" / "spine_v2.0_long_seed0.pt")
+    path = write_schedule(tmp_path / "ens.schedule.json",
+                          {1.0: str(folder / "v1.pt"), 2.0: (str(folder / "v2.pt"), str(other))})
+    graph = _run_graph(tmp_path, str(path), RHYTHM_SECONDS, v_des=2.0)
+    assert graph["codes"] == {"sim": 0, "policy": 0, "recorder": 0}, graph["logs"]
+    controller = make_controller(str(path), 2.0)
+    assert isinstance(controller.active, Ensemble)
+    ref = run_trial(EvalConfig().sim_config(0), controller, RHYTHM_SECONDS)
+    bag = read_trace(graph["bag"])
+    assert bag.position.shape == ref.position.shape
+    err_q = float(np.abs(bag.position - ref.position).max())
+    err_x = float(np.abs(bag.base_position - ref.base_position).max())
+    assert err_q <= 1e-9 and err_x <= 1e-9
