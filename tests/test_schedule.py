@@ -269,6 +269,19 @@ def test_the_controllers_module_loads_no_torch_until_a_policy_or_schedule_is_mad
     assert probe.stdout.strip() == "False"
 
 
+def _after_steps(schedule, steps: int):
+    """Run `schedule` `steps` control steps from seed 3; the observation then, the prior's
+    inputs for it, and the actor input as a tensor."""
+    from stoch2_policy import observation as O
+    sim = Simulator(SimConfig(seed=3, start_noise_rad=0.01))
+    schedule.reset()
+    for _ in range(steps):
+        sim.step(make_targets(schedule.act(O.from_state(sim.state), sim.state.time_s)))
+    obs = O.from_state(sim.state)
+    extra = schedule.prior.observation(obs)
+    return obs, extra, torch.as_tensor(O.policy_input(obs, extra, None), dtype=torch.float32)
+
+
 def _interpolated(tmp_path, entries, name="mixed.schedule.json"):
     folder = policy_path("spine").parent / "spine_speeds"
     files = {1.0: str(folder / "v1.pt"), 2.0: str(folder / "v2.pt")}
@@ -276,7 +289,6 @@ def _interpolated(tmp_path, entries, name="mixed.schedule.json"):
 
 
 def test_an_interpolated_entry_blends_its_two_policies_outputs(tmp_path):
-    from stoch2_policy import observation as O
     from stoch2_policy.schedule import Interpolated
     path = _interpolated(tmp_path, {1.5: Interpolated(1.0, 2.0, 0.3)})
     assert json.loads(path.read_text())["interpolated"] == {
@@ -290,13 +302,7 @@ def test_an_interpolated_entry_blends_its_two_policies_outputs(tmp_path):
     schedule.set_command(1.5)
     assert schedule.active == Interpolated(1.0, 2.0, 0.3)
     assert schedule.metadata["schedule"]["1.5"] == "0.7 x v1.pt + 0.3 x v2.pt"
-    sim = Simulator(SimConfig(seed=3, start_noise_rad=0.01))
-    schedule.reset()
-    for _ in range(20):
-        sim.step(make_targets(schedule.act(O.from_state(sim.state), sim.state.time_s)))
-    obs = O.from_state(sim.state)
-    extra = schedule.prior.observation(obs)
-    x = torch.as_tensor(O.policy_input(obs, extra, None), dtype=torch.float32)
+    obs, extra, x = _after_steps(schedule, 20)
     with torch.no_grad():
         low, high = (schedule.policies[v].actor(x).numpy() for v in (1.0, 2.0))
     with torch.no_grad():
@@ -341,7 +347,6 @@ def _ensemble(tmp_path, members, name="ens.schedule.json"):
 
 
 def test_an_ensemble_entry_is_the_mean_of_its_members_outputs(tmp_path):
-    from stoch2_policy import observation as O
     from stoch2_policy.schedule import Ensemble, read_entries
     v2 = policy_path("spine").parent / "spine_speeds" / "v2.pt"
     path = _ensemble(tmp_path, [v2, V2_LONG])
@@ -352,13 +357,7 @@ def test_an_ensemble_entry_is_the_mean_of_its_members_outputs(tmp_path):
     assert isinstance(entry, Ensemble) and len(entry.members) == 2
     assert schedule.metadata["schedule"]["2"] == "mean of v2.pt, spine_v2.0_long_seed0.pt"
     assert schedule.active is entry  # the fastest, as for a single policy
-    sim = Simulator(SimConfig(seed=3, start_noise_rad=0.01))
-    schedule.reset()
-    for _ in range(20):
-        sim.step(make_targets(schedule.act(O.from_state(sim.state), sim.state.time_s)))
-    obs = O.from_state(sim.state)
-    extra = schedule.prior.observation(obs)
-    x = torch.as_tensor(O.policy_input(obs, extra, None), dtype=torch.float32)
+    obs, extra, x = _after_steps(schedule, 20)
     with torch.no_grad():
         a, b = (m.actor(x).numpy() for m in entry.members)
         got = schedule._output(entry, obs, extra)

@@ -31,6 +31,7 @@ def _load(name: str, path: Path):
 
 
 long_confirm = _load("long_confirm_decide", here.parent / "long_confirm" / "decide.py")
+spine_v05_long = _load("spine_v05_long_decide", here.parent / "spine_v05_long" / "decide.py")
 pool = _load("fall_rates_pool", here.parents[1] / "fall_rates_stop22" / "pool.py")
 
 RECORD = "spine_speeds (pooled record)"
@@ -47,14 +48,7 @@ def record(command: float) -> list[dict]:
 
 
 def _table(groups: dict[str, dict]) -> None:
-    print("| controller | runs | falls (at [s]) | hours | falls per hour [95 %] | "
-          "mean \\|speed - command\\| [m/s] | runs within 10° |")
-    print("|---|---|---|---|---|---|---|")
-    for name, g in groups.items():
-        at = ", ".join(f"{t:.1f}" for t in g["fell_at"])
-        print(f"| `{Path(name).name}` | {g['runs']} | {g['falls']} ({at}) | {g['hours']:.2f} | "
-              f"{g['per_hour']:.2f} [{g['low']:.2f}, {g['high']:.2f}] | {g['error']:.3f} | "
-              f"{g['heading']} |")
+    spine_v05_long._table(groups, "command")
 
 
 def screen() -> dict:
@@ -93,11 +87,7 @@ def confirm(command: float, rows: list[dict], candidate: str) -> dict:
         f"share of runs within 10° at most {HEADING_SLACK:.0%} below the record's "
         f"({share['c']:.0%} against {share['e']:.0%})":
             share["c"] >= share["e"] - HEADING_SLACK}
-    print()
-    for what, ok in checks.items():
-        print(f"- {what}: {'yes' if ok else 'no'}")
-    adopted = all(checks.values())
-    print(f"\nverdict: {'ADOPT the ensemble' if adopted else 'no change'}")
+    adopted = spine_v05_long.verdict(checks, "ADOPT the candidate")
     return {"adopted": adopted, "p": p}
 
 

@@ -30,9 +30,9 @@ SCREEN_SLACK_FALLS = 1  # the screen lets through a pick that fell at most this 
 HEADING_SLACK_RUNS = long_confirm.HEADING_SLACK_RUNS  # the same 2 runs as test C
 
 
-def _table(groups: dict[str, dict]) -> None:
+def _table(groups: dict[str, dict], command: str = "0.5") -> None:
     print("| controller | runs | falls (at [s]) | hours | falls per hour [95 %] | "
-          "mean \\|speed - 0.5\\| [m/s] | runs within 10° |")
+          f"mean \\|speed - {command}\\| [m/s] | runs within 10° |")
     print("|---|---|---|---|---|---|---|")
     for name, g in groups.items():
         at = ", ".join(f"{t:.1f}" for t in g["fell_at"])
@@ -66,12 +66,18 @@ def confirm(rows: list[dict], candidate: str) -> dict:
             c["error"] <= e["error"] - SPEED_GAIN_MPS,
         f"at most {HEADING_SLACK_RUNS} fewer runs within 10°":
             c["heading"] >= e["heading"] - HEADING_SLACK_RUNS}
+    added = verdict(checks, "ADD the candidate as the 0.5 m/s entry")
+    return {"added": added, **checks}
+
+
+def verdict(checks: dict[str, bool], yes: str) -> bool:
+    """Print each check and the verdict (`yes` when every check holds); whether they do."""
     print()
     for what, ok in checks.items():
         print(f"- {what}: {'yes' if ok else 'no'}")
-    added = all(checks.values())
-    print(f"\nverdict: {'ADD the candidate as the 0.5 m/s entry' if added else 'no change'}")
-    return {"added": added, **checks}
+    passed = all(checks.values())
+    print(f"\nverdict: {yes if passed else 'no change'}")
+    return passed
 
 
 def main(argv: list[str]) -> int:
