@@ -393,3 +393,22 @@ def test_the_schedule_choice_refuses_an_ensemble_as_one_file(tmp_path):
     path = _ensemble(tmp_path, [v2, V2_LONG])
     with pytest.raises(ValueError, match="at 2 m/s runs an ensemble \\(mean of v2.pt"):
         schedule_entries(str(path), [2.0], [str(v2)])
+
+
+def test_release_keeps_an_ensemble_entry_when_it_rewrites_the_schedule(tmp_path, monkeypatch):
+    import shutil
+
+    from stoch2_policy import release as rel
+    from stoch2_policy.schedule import Ensemble
+    schedule = tmp_path / "spine_speeds.schedule.json"
+    monkeypatch.setattr(rel, "policy_path", lambda name: schedule)
+    rel.release(_fake_run(tmp_path / "a", "spine_lateral_v1.5"), "spine_speeds", True, 1.5)
+    rel.release(_fake_run(tmp_path / "b", "spine_lateral"), "spine_speeds", True, 2.0)
+    shutil.copyfile(tmp_path / "spine_speeds" / "v2.pt", tmp_path / "spine_speeds" / "v2b.pt")
+    doc = json.loads(schedule.read_text())
+    ensemble = ["spine_speeds/v2.pt", "spine_speeds/v2b.pt"]
+    schedule.write_text(json.dumps({**doc, "policies": {**doc["policies"], "2": ensemble}}))
+    rel.release(tmp_path / "a", "spine_speeds", True, 1.5)
+    assert json.loads(schedule.read_text())["policies"] == {"1.5": "spine_speeds/v1.5.pt",
+                                                            "2": ensemble}
+    assert isinstance(read_schedule(schedule).policies[2.0], Ensemble)
