@@ -3,6 +3,8 @@
 # of 2000). A screen (docs/study/ablations/rules.md, "Long training episodes"); picked with
 # python -m stoch2_policy.pick RUN --speeds V --seeds 100 101 --seconds 60 --candidates 8
 # python -m stoch2_policy.sweep config/sweeps/long_episodes.yaml
+# (docs/study/policies/headline/spine7_v2.0_seed2.pt is the spine 2.0 m/s entry until the twenty-third stop,
+# bit for bit; the released spine_speeds/v2.pt has been the domain-randomisation pick since.)
 out: runs/sweeps/long_episodes
 settings:
   prior: rhythm
@@ -19,9 +21,9 @@ settings:
 points:
   # spine_speeds/v2.pt's own settings (sigma 1.0, critic_warmup 5)
   - {name: spine_v2.0_long_seed0, v_des: 2.0, spine: active, seed: 0, critic_warmup: 5,
-     init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}
+     init_from: docs/study/policies/headline/spine7_v2.0_seed2.pt}
   - {name: spine_v2.0_long_seed1, v_des: 2.0, spine: active, seed: 1, critic_warmup: 5,
-     init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}
+     init_from: docs/study/policies/headline/spine7_v2.0_seed2.pt}
   # rigid_speeds/v0.5.pt's own settings (sigma 0.3, steering output, heading penalty, value
   # normalisation, Monte Carlo critic warm-up of 20 updates)
   - {name: rigid_v0.5_long_seed0, v_des: 0.5, spine: rigid, seed: 0, sigma: 0.3,

@@ -6,6 +6,8 @@
 # long episodes and the fitted critic". Picked with
 # python -m stoch2_policy.pick RUN --speeds 2.0 --seeds 100 101 --seconds 60 --candidates 8
 # python -m stoch2_policy.sweep config/sweeps/long_episodes_v2_fitted.yaml
+# (docs/study/policies/headline/spine7_v2.0_seed2.pt is the spine 2.0 m/s entry until the twenty-third stop,
+# bit for bit; the released spine_speeds/v2.pt has been the domain-randomisation pick since.)
 out: runs/sweeps/long_episodes_v2_fitted
 settings:
   prior: rhythm
@@ -25,7 +27,7 @@ settings:
   critic_warmup: 20
   critic_warmup_mc: true
   check_seconds: 5.0
-  init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt
+  init_from: docs/study/policies/headline/spine7_v2.0_seed2.pt
 points:
   - {name: spine_v2.0_fitted_seed0, seed: 0}
   - {name: spine_v2.0_fitted_seed1, seed: 1}

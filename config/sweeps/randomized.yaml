@@ -6,6 +6,8 @@
 # "Domain randomisation for the spine's 2.0 m/s entry". Picked (at the nominal robot) with
 # python -m stoch2_policy.pick RUN --speeds 2.0 --seeds 100 101 --seconds 60 --candidates 8
 # python -m stoch2_policy.sweep config/sweeps/randomized.yaml
+# (docs/study/policies/headline/spine7_v2.0_seed2.pt is the spine 2.0 m/s entry until the twenty-third stop,
+# bit for bit; the released spine_speeds/v2.pt has been the domain-randomisation pick since.)
 out: runs/sweeps/randomized
 settings:
   prior: rhythm
@@ -24,9 +26,9 @@ settings:
   critic_warmup: 5
 points:
   - {name: spine_v2.0_dr_seed0, seed: 0, episode_steps: 2000,
-     init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}
+     init_from: docs/study/policies/headline/spine7_v2.0_seed2.pt}
   - {name: spine_v2.0_dr_seed1, seed: 1, episode_steps: 2000,
-     init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v2.pt}
+     init_from: docs/study/policies/headline/spine7_v2.0_seed2.pt}
   - {name: spine_v2.0_longdr_seed0, seed: 0, episode_steps: 6000,
      init_from: docs/study/ablations/long_episodes/picks/spine_v2.0_long_seed0.pt}
   - {name: spine_v2.0_longdr_seed1, seed: 1, episode_steps: 6000,
