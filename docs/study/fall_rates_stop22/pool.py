@@ -9,6 +9,11 @@ out. A released entry run alone as a policy file counts as the schedule at its s
 two give the same run to the last digit (checked for the 0.75 m/s entry, twenty-first stop).
 Prints each schedule's falls, hours and falls per hour with the exact 95 % interval, per
 speed and pooled, and the one-sided exact test that the rigid schedule falls less often.
+
+The spine's 2.0 m/s runs (and its 1.5 m/s ones, which blend the 2.0 m/s entry) are of the
+entry released until the twenty-third stop, whose bytes are now
+docs/study/policies/headline/spine7_v2.0_seed2.pt; the ensembles' and the domain-randomisation
+rules of that stop use this pool as the old entry's record.
 """
 
 from __future__ import annotations
