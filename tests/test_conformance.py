@@ -228,12 +228,22 @@ def test_out_of_limit_targets_are_clamped(driver):
     harness, proc, log = driver
     target = np.zeros(R.NUM_MOTORS)
     target[R.HIP_INDEX["fl"]] = 3.0
+    start = len(harness.received[I.JOINT_STATES.name])
     harness.answer_position = target
-    time.sleep(1.0)
+
+    def hip():  # the hip's positions since the target was answered
+        return [m.position[R.HIP_INDEX["fl"]]
+                for _, m in harness.received[I.JOINT_STATES.name][start:]] or [0.0]
+
+    # wait for the move rather than a fixed second: on a busy machine the first answered
+    # commands can reach the driver late (a fixed 1 s window failed in 2 of 4 full runs of
+    # the twenty-third stop; the cause is not established)
+    harness.wait_for(lambda: max(hip()) > 0.3, 5.0)
+    time.sleep(0.5)  # and let it settle against the limit
     harness.answer_position = np.zeros(R.NUM_MOTORS)
-    hip = [m.position[R.HIP_INDEX["fl"]] for _, m in harness.received[I.JOINT_STATES.name][-50:]]
-    assert max(hip) <= R.HIP_LIMIT_RAD + 0.05
-    assert max(hip) > 0.3  # it did move towards the (clamped) target
+    moved, settled = hip(), hip()[-50:]
+    assert max(settled) <= R.HIP_LIMIT_RAD + 0.05
+    assert max(moved) > 0.3  # it did move towards the (clamped) target
     assert _keeps_publishing(harness, proc)
     assert "clamped" in log.read_text()
 
