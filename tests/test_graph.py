@@ -126,12 +126,20 @@ def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
                                                      out=str(out)))
     proc = subprocess.Popen(cmd, env=bringup.child_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
+    import threading
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
+    # wait for the node's own "recording" line, not only the file: on a freshly installed
+    # tree the .mcap appears while the node is still starting
     deadline = time.monotonic() + 30
-    while not list(out.glob("*.mcap")) and time.monotonic() < deadline:
+    while not any("recording [" in line for line in list(lines)) and time.monotonic() < deadline:
         time.sleep(0.05)
     time.sleep(0.3)
     proc.send_signal(sig)
-    output = proc.communicate(timeout=15)[0]
+    proc.wait(timeout=15)
+    reader.join(timeout=5)
+    output = "".join(lines)
     assert proc.returncode == 0, output
     assert (out / "metadata.yaml").is_file() and "bag finished" in output
     assert set(read_bag(out)) == {t.name for t in I.TOPICS}
