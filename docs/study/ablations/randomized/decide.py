@@ -1,10 +1,13 @@
-"""The twenty-third stop's rule for domain randomisation of the spine's 2.0 m/s entry
-(../rules.md, "Domain randomisation for the spine's 2.0 m/s entry"): the screen's choice and
-the confirmation's test, both against the released schedule's pooled 300 s record at 2.0 m/s,
-as ../ensembles/decide.py does them.
+"""The rules for domain randomisation of a spine schedule entry (../rules.md, "Domain
+randomisation for the spine's 2.0 m/s entry", twenty-third stop, and "... 0.75 m/s entry",
+twenty-fourth stop): the screen's choice and the confirmation's test, both against the
+released schedule's pooled 300 s record at the command, as ../ensembles/decide.py does them.
 
-    python docs/study/ablations/randomized/decide.py screen screen/endurance.json
-    python docs/study/ablations/randomized/decide.py confirm confirm/endurance.json CANDIDATE
+    python docs/study/ablations/randomized/decide.py screen screen/endurance.json [COMMAND]
+    python docs/study/ablations/randomized/decide.py confirm confirm/endurance.json CANDIDATE [COMMAND]
+
+COMMAND is 2.0 m/s (the default, the twenty-third stop's rule) or 0.5 m/s (the 0.75 m/s
+entry's commands); a candidate goes on from the screen's 10 runs with at most 2 or 1 falls.
 
 `screen` prints the table, the choice, and the chosen controller's name on its last line
 (`next: NAME` or `next: none`). Exit code 0 either way.
@@ -23,23 +26,25 @@ _spec = importlib.util.spec_from_file_location("ensembles_decide",
 ensembles = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(ensembles)
 
-COMMAND = 2.0
-MOST_FALLS = 2  # in the screen's 10 runs, to go on
+MOST_FALLS = {2.0: 2, 0.5: 1}  # per command, in the screen's 10 runs, to go on
 
 
-def screen(rows: list[dict]) -> str | None:
-    if any(r["v_des"] != COMMAND or r["seconds"] != 300 for r in rows):
-        raise SystemExit(f"every run must be 300 s at {COMMAND:g} m/s")
+def screen(rows: list[dict], command: float = 2.0) -> str | None:
+    if command not in MOST_FALLS:
+        raise SystemExit(f"no rule for a {command:g} m/s command (rules: {sorted(MOST_FALLS)})")
+    if any(r["v_des"] != command or r["seconds"] != 300 for r in rows):
+        raise SystemExit(f"every run must be 300 s at {command:g} m/s")
+    most = MOST_FALLS[command]
     group = ensembles.long_confirm.group
     names = sorted({r["controller"] for r in rows})
-    ref = group(ensembles.record(COMMAND), ensembles.RECORD)
+    ref = group(ensembles.record(command), ensembles.RECORD)
     groups = {ensembles.RECORD: ref, **{n: group(rows, n) for n in names}}
     ensembles._table(groups)
     best = min(names, key=lambda n: (groups[n]["falls"], groups[n]["error"]))
     b = groups[best]
-    goes_on = (b["falls"] <= MOST_FALLS
+    goes_on = (b["falls"] <= most
                and b["error"] <= ref["error"] + ensembles.SPEED_SLACK_MPS)
-    print(f"\nfewest falls: {Path(best).name} ({b['falls']}; at most {MOST_FALLS} to go on; "
+    print(f"\nfewest falls: {Path(best).name} ({b['falls']}; at most {most} to go on; "
           f"speed error {b['error']:.3f} against the record's {ref['error']:.3f} + "
           f"{ensembles.SPEED_SLACK_MPS}); goes on to the confirmation: "
           f"{'yes' if goes_on else 'no'}")
@@ -48,10 +53,11 @@ def screen(rows: list[dict]) -> str | None:
 
 
 def main(argv: list[str]) -> int:
-    if argv[:1] == ["screen"] and len(argv) == 2:
-        screen(json.loads(Path(argv[1]).read_text()))
-    elif argv[:1] == ["confirm"] and len(argv) == 3:
-        ensembles.confirm(COMMAND, json.loads(Path(argv[1]).read_text()), argv[2])
+    if argv[:1] == ["screen"] and len(argv) in (2, 3):
+        screen(json.loads(Path(argv[1]).read_text()), float(argv[2]) if len(argv) == 3 else 2.0)
+    elif argv[:1] == ["confirm"] and len(argv) in (3, 4):
+        command = float(argv[3]) if len(argv) == 4 else 2.0
+        ensembles.confirm(command, json.loads(Path(argv[1]).read_text()), argv[2])
     else:
         raise SystemExit(__doc__)
     return 0
