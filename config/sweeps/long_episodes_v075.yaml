@@ -5,6 +5,8 @@
 # confirmation of the last screen". Picked with
 # python -m stoch2_policy.pick RUN --speeds 0.75 --seeds 100 101 --seconds 60 --candidates 8
 # python -m stoch2_policy.sweep config/sweeps/long_episodes_v075.yaml
+# (docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt is the spine 0.75 m/s entry until the
+# twenty-fourth stop, bit for bit; the released spine_speeds/v0.75.pt has been the domain-randomisation pick since.)
 out: runs/sweeps/long_episodes_v075
 settings:
   prior: rhythm
@@ -27,7 +29,7 @@ settings:
   critic_warmup: 20
   critic_warmup_mc: true
   check_seconds: 5.0
-  init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v0.75.pt
+  init_from: docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt
 points:
   - {name: spine_v0.75_long_seed0, seed: 0}
   - {name: spine_v0.75_long_seed1, seed: 1}

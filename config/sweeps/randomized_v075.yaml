@@ -8,6 +8,8 @@
 # entry". Picked (at the nominal robot) with
 # python -m stoch2_policy.pick RUN --speeds 0.75 --seeds 100 101 --seconds 60 --candidates 8
 # python -m stoch2_policy.sweep config/sweeps/randomized_v075.yaml
+# (docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt is the spine 0.75 m/s entry until the
+# twenty-fourth stop, bit for bit; the released spine_speeds/v0.75.pt has been the domain-randomisation pick since.)
 out: runs/sweeps/randomized_v075
 settings:
   prior: rhythm
@@ -32,9 +34,9 @@ settings:
   check_seconds: 5.0
 points:
   - {name: spine_v0.75_dr_seed0, seed: 0, episode_steps: 2000,
-     init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v0.75.pt}
+     init_from: docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt}
   - {name: spine_v0.75_dr_seed1, seed: 1, episode_steps: 2000,
-     init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v0.75.pt}
+     init_from: docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt}
   - {name: spine_v0.75_longdr_seed0, seed: 0, episode_steps: 6000,
      init_from: docs/study/ablations/long_episodes_v075/picks/spine_v0.75_long_seed1.pt}
   - {name: spine_v0.75_longdr_seed1, seed: 1, episode_steps: 6000,

@@ -2,6 +2,8 @@
 # m/s command runs at about 0.78 m/s. The same fine-tune (config/sweeps/spine_075_vn.yaml) at
 # v_des 0.6, started from that entry, seeds 0-3 (docs/study/ablations/rules.md).
 # python -m stoch2_policy.sweep config/sweeps/spine_060_vn.yaml
+# (docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt is the spine 0.75 m/s entry until the
+# twenty-fourth stop, bit for bit; the released spine_speeds/v0.75.pt has been the domain-randomisation pick since.)
 out: runs/sweeps/spine_060_vn
 settings:
   prior: rhythm
@@ -22,6 +24,6 @@ settings:
   critic_warmup: 20
   critic_warmup_mc: true
   ppo.value_norm: true
-  init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v0.75.pt
+  init_from: docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt
 grid:
   seed: [0, 1, 2, 3]

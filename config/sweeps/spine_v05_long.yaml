@@ -5,6 +5,8 @@
 # Picked with
 # python -m stoch2_policy.pick RUN --speeds 0.5 --seeds 100 101 --seconds 60 --candidates 8
 # python -m stoch2_policy.sweep config/sweeps/spine_v05_long.yaml
+# (docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt is the spine 0.75 m/s entry until the
+# twenty-fourth stop, bit for bit; the released spine_speeds/v0.75.pt has been the domain-randomisation pick since.)
 out: runs/sweeps/spine_v05_long
 settings:
   prior: rhythm
@@ -27,7 +29,7 @@ settings:
   ppo.value_norm: true
   check_seconds: 5.0
 points:
-  - {name: spine_v0.5_from075_seed0, seed: 0, init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v0.75.pt}
-  - {name: spine_v0.5_from075_seed1, seed: 1, init_from: src/stoch2_policy/stoch2_policy/policies/spine_speeds/v0.75.pt}
+  - {name: spine_v0.5_from075_seed0, seed: 0, init_from: docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt}
+  - {name: spine_v0.5_from075_seed1, seed: 1, init_from: docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt}
   - {name: spine_v0.5_from060_seed0, seed: 0, init_from: docs/study/policies/spine_060/spine7_v0.6_vn_seed2.pt}
   - {name: spine_v0.5_from060_seed1, seed: 1, init_from: docs/study/policies/spine_060/spine7_v0.6_vn_seed2.pt}
