@@ -3,8 +3,8 @@ randomisation for the spine's 2.0 m/s entry", twenty-third stop, and "... 0.75 m
 twenty-fourth stop): the screen's choice and the confirmation's test, both against the
 released schedule's pooled 300 s record at the command, as ../ensembles/decide.py does them.
 
-    python docs/study/ablations/randomized/decide.py screen screen/endurance.json [COMMAND]
-    python docs/study/ablations/randomized/decide.py confirm confirm/endurance.json CANDIDATE [COMMAND]
+    python decide.py screen screen/endurance.json [COMMAND]
+    python decide.py confirm confirm/endurance.json CANDIDATE [COMMAND]
 
 COMMAND is 2.0 m/s (the default, the twenty-third stop's rule) or 0.5 m/s (the 0.75 m/s
 entry's commands); a candidate goes on from the screen's 10 runs with at most 2 or 1 falls.

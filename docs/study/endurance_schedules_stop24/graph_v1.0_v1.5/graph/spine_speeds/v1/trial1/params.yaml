@@ -2,7 +2,7 @@ policy_node:
   ros__parameters:
     controller: spine_speeds
     spine_mode: active
-    v_des: 0.5
+    v_des: 1.0
     wait_command_readers: 2
 recorder_node:
   ros__parameters: {}
@@ -25,7 +25,7 @@ sim_node:
     push_speed_mps: 0.0
     rigid_spine_hold_nm: 200.0
     rt_priority: 0
-    seed: 3
+    seed: 1
     settle_s: 0.3
     solver_iterations: 40
     spine_kd: 0.3

@@ -2,7 +2,7 @@ policy_node:
   ros__parameters:
     controller: spine_speeds
     spine_mode: active
-    v_des: 0.5
+    v_des: 1.0
     wait_command_readers: 2
 recorder_node:
   ros__parameters: {}
