@@ -13,7 +13,9 @@ speed and pooled, and the one-sided exact test that the rigid schedule falls les
 The spine's 2.0 m/s runs (and its 1.5 m/s ones, which blend the 2.0 m/s entry) are of the
 entry released until the twenty-third stop, whose bytes are now
 docs/study/policies/headline/spine7_v2.0_seed2.pt; the ensembles' and the domain-randomisation
-rules of that stop use this pool as the old entry's record.
+rules of that stop use this pool as the old entry's record. Likewise its 0.5 m/s runs are of
+the 0.75 m/s entry released until the twenty-fourth stop (now
+docs/study/policies/spine_075/spine7_v0.75_vn_seed2.pt), that stop's rule's record.
 """
 
 from __future__ import annotations
