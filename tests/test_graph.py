@@ -3,6 +3,7 @@
 import os
 import signal
 import subprocess
+import threading
 import time
 
 import numpy as np
@@ -126,7 +127,6 @@ def test_recorder_finalises_the_bag_on_sigint_and_sigterm(tmp_path, sig):
                                                      out=str(out)))
     proc = subprocess.Popen(cmd, env=bringup.child_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
-    import threading
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
     reader.start()

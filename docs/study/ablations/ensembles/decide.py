@@ -51,23 +51,32 @@ def _table(groups: dict[str, dict]) -> None:
     spine_v05_long._table(groups, "command")
 
 
+def choose(rows: list[dict], command: float, what: str = "every run") -> tuple[str, bool]:
+    """A screen's choice at `command`: the candidate with the fewest falls (ties: the smaller
+    mean |speed - command|), and whether it goes on (at most SCREEN's falls for the command,
+    speed error at most the record's + SPEED_SLACK_MPS). Prints the table and the answer."""
+    most = SCREEN[command][1]
+    if any(r["v_des"] != command or r["seconds"] != 300 for r in rows):
+        raise SystemExit(f"{what} must be 300 s at {command:g} m/s")
+    names = sorted({r["controller"] for r in rows})
+    ref = long_confirm.group(record(command), RECORD)
+    groups = {RECORD: ref, **{n: long_confirm.group(rows, n) for n in names}}
+    _table(groups)
+    best = min(names, key=lambda n: (groups[n]["falls"], groups[n]["error"]))
+    b = groups[best]
+    goes_on = b["falls"] <= most and b["error"] <= ref["error"] + SPEED_SLACK_MPS
+    print(f"\nfewest falls: {Path(best).name} ({b['falls']}; at most {most} to go on; "
+          f"speed error {b['error']:.3f} against the record's {ref['error']:.3f} + "
+          f"{SPEED_SLACK_MPS}); goes on to the confirmation: {'yes' if goes_on else 'no'}")
+    return best, goes_on
+
+
 def screen() -> dict:
     out = {}
-    for command, (folder, most) in SCREEN.items():
+    for command, (folder, _) in SCREEN.items():
         rows = json.loads((here / folder / "endurance.json").read_text())
-        if any(r["v_des"] != command or r["seconds"] != 300 for r in rows):
-            raise SystemExit(f"{folder}: every run must be 300 s at {command:g} m/s")
-        names = sorted({r["controller"] for r in rows})
-        ref = long_confirm.group(record(command), RECORD)
-        groups = {RECORD: ref, **{n: long_confirm.group(rows, n) for n in names}}
         print(f"\n### {command:g} m/s\n")
-        _table(groups)
-        best = min(names, key=lambda n: (groups[n]["falls"], groups[n]["error"]))
-        b = groups[best]
-        goes_on = b["falls"] <= most and b["error"] <= ref["error"] + SPEED_SLACK_MPS
-        print(f"\nfewest falls: {Path(best).name} ({b['falls']}; at most {most} to go on; "
-              f"speed error {b['error']:.3f} against the record's {ref['error']:.3f} + "
-              f"{SPEED_SLACK_MPS}); goes on to the confirmation: {'yes' if goes_on else 'no'}")
+        best, goes_on = choose(rows, command, f"{folder}: every run")
         out[command] = {"best": best, "to_confirmation": goes_on}
     return out
 

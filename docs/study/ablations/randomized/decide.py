@@ -26,28 +26,14 @@ _spec = importlib.util.spec_from_file_location("ensembles_decide",
 ensembles = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(ensembles)
 
-MOST_FALLS = {2.0: 2, 0.5: 1}  # per command, in the screen's 10 runs, to go on
-
 
 def screen(rows: list[dict], command: float = 2.0) -> str | None:
-    if command not in MOST_FALLS:
-        raise SystemExit(f"no rule for a {command:g} m/s command (rules: {sorted(MOST_FALLS)})")
-    if any(r["v_des"] != command or r["seconds"] != 300 for r in rows):
-        raise SystemExit(f"every run must be 300 s at {command:g} m/s")
-    most = MOST_FALLS[command]
-    group = ensembles.long_confirm.group
-    names = sorted({r["controller"] for r in rows})
-    ref = group(ensembles.record(command), ensembles.RECORD)
-    groups = {ensembles.RECORD: ref, **{n: group(rows, n) for n in names}}
-    ensembles._table(groups)
-    best = min(names, key=lambda n: (groups[n]["falls"], groups[n]["error"]))
-    b = groups[best]
-    goes_on = (b["falls"] <= most
-               and b["error"] <= ref["error"] + ensembles.SPEED_SLACK_MPS)
-    print(f"\nfewest falls: {Path(best).name} ({b['falls']}; at most {most} to go on; "
-          f"speed error {b['error']:.3f} against the record's {ref['error']:.3f} + "
-          f"{ensembles.SPEED_SLACK_MPS}); goes on to the confirmation: "
-          f"{'yes' if goes_on else 'no'}")
+    """The screen's choice (../ensembles/decide.py `choose`, with its falls allowed per
+    command); prints `next: NAME` or `next: none` last."""
+    if command not in ensembles.SCREEN:
+        raise SystemExit(f"no rule for a {command:g} m/s command "
+                         f"(rules: {sorted(ensembles.SCREEN)})")
+    best, goes_on = ensembles.choose(rows, command)
     print(f"next: {best if goes_on else 'none'}")
     return best if goes_on else None
 
